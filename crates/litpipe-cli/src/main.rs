@@ -1,3 +1,248 @@
-fn main() {
-    println!("Hello, world!");
+//! The `litpipe` command line: render a scene file or any mesh in one command.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use litpipe::{Encoding, Interpolation, RenderSettings, Renderer, Scene, Shading, SpecularModel};
+use litpipe_io::LoadError;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "litpipe", version, about = "The lit rasterization pipeline of the lecture Illumination and Shading, on the CPU")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (.toml) or a mesh file to PNG; with no SCENE, the lecture's room.
+    Render {
+        /// A .toml scene or a mesh file (.obj); omitted: the built-in room.
+        scene: Option<PathBuf>,
+        /// Output PNG file.
+        #[arg(short, long, default_value = "render.png")]
+        output: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Render N frames after a warm-up and print timings as one JSON object.
+    Bench {
+        /// A .toml scene or a mesh file; "room" for the built-in room.
+        scene: PathBuf,
+        /// Frames to time after the warm-up.
+        #[arg(long, default_value_t = 30)]
+        frames: u32,
+        /// Warm-up frames, not timed.
+        #[arg(long, default_value_t = 5)]
+        warmup: u32,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+}
+
+#[derive(Args, Clone)]
+struct Overrides {
+    /// Shading mode.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+    /// Image width in pixels (1..=16384).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (1..=16384).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Attribute interpolation.
+    #[arg(long, value_enum)]
+    interpolation: Option<InterpolationArg>,
+    /// Specular term: phong (R.V)^n or blinn (N.H)^n.
+    #[arg(long, value_enum)]
+    specular: Option<SpecularArg>,
+    /// Byte encoding of the output.
+    #[arg(long, value_enum)]
+    encoding: Option<EncodingArg>,
+    /// Worker threads (default: all cores); the image is the same for every count.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+#[derive(ValueEnum, Clone, Copy)]
+enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+#[derive(ValueEnum, Clone, Copy)]
+enum InterpolationArg {
+    Perspective,
+    Screen,
+}
+#[derive(ValueEnum, Clone, Copy)]
+enum SpecularArg {
+    Phong,
+    Blinn,
+}
+#[derive(ValueEnum, Clone, Copy)]
+enum EncodingArg {
+    Linear,
+    Srgb,
+}
+
+impl Overrides {
+    fn apply(&self, r: &mut RenderSettings) {
+        if let Some(s) = self.shading {
+            r.shading = match s {
+                ShadingArg::Flat => Shading::Flat,
+                ShadingArg::Gouraud => Shading::Gouraud,
+                ShadingArg::Phong => Shading::Phong,
+            };
+        }
+        if let Some(w) = self.width {
+            r.width = w;
+        }
+        if let Some(h) = self.height {
+            r.height = h;
+        }
+        if let Some(i) = self.interpolation {
+            r.interpolation = match i {
+                InterpolationArg::Perspective => Interpolation::Perspective,
+                InterpolationArg::Screen => Interpolation::Screen,
+            };
+        }
+        if let Some(s) = self.specular {
+            r.specular = match s {
+                SpecularArg::Phong => SpecularModel::Phong,
+                SpecularArg::Blinn => SpecularModel::Blinn,
+            };
+        }
+        if let Some(e) = self.encoding {
+            r.encoding = match e {
+                EncodingArg::Linear => Encoding::Linear,
+                EncodingArg::Srgb => Encoding::Srgb,
+            };
+        }
+    }
+}
+
+/// A failure to report: one line, then a non-zero exit.
+struct Failure(String);
+
+impl From<LoadError> for Failure {
+    fn from(e: LoadError) -> Self {
+        Failure(e.to_string())
+    }
+}
+
+/// Loads the scene (or the built-in room) and applies the command-line overrides.
+fn load(scene: Option<&Path>, overrides: &Overrides) -> Result<Scene, Failure> {
+    let mut scene = match scene {
+        None => litpipe_io::default_scene(),
+        Some(p) if p == Path::new("room") && !p.exists() => litpipe_io::default_scene(),
+        Some(p) => {
+            let mut render = RenderSettings::default();
+            overrides.apply(&mut render);
+            litpipe_io::load_scene_or_mesh(p, render)?
+        }
+    };
+    overrides.apply(&mut scene.render);
+    // Range checks for the overrides, which bypass the file's checks.
+    litpipe::validate::scene(&scene).map_err(|e| Failure(format!("command line: {e}")))?;
+    Ok(scene)
+}
+
+fn renderer(threads: usize) -> Result<Renderer, Failure> {
+    Renderer::new(threads).map_err(|e| Failure(e.to_string()))
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    let command = cli.command.unwrap_or(Command::Render {
+        scene: None,
+        output: PathBuf::from("render.png"),
+        overrides: Overrides {
+            shading: None,
+            width: None,
+            height: None,
+            interpolation: None,
+            specular: None,
+            encoding: None,
+            threads: 0,
+        },
+    });
+    match command {
+        Command::Render {
+            scene,
+            output,
+            overrides,
+        } => {
+            let scene = load(scene.as_deref(), &overrides)?;
+            let frame = renderer(overrides.threads)?
+                .render(&scene)
+                .map_err(|e| Failure(e.to_string()))?;
+            litpipe_io::image::write_png(&output, frame.width, frame.height, &frame.color)?;
+            Ok(())
+        }
+        Command::Bench {
+            scene,
+            frames,
+            warmup,
+            overrides,
+        } => {
+            if frames == 0 {
+                return Err(Failure("--frames must be at least 1".into()));
+            }
+            let scene = load(Some(&scene), &overrides)?;
+            let r = renderer(overrides.threads)?;
+            let mut times = Vec::with_capacity(frames as usize);
+            let mut stats = Default::default();
+            for k in 0..warmup + frames {
+                let start = Instant::now();
+                let frame = r.render(&scene).map_err(|e| Failure(e.to_string()))?;
+                let ms = start.elapsed().as_secs_f64() * 1e3;
+                stats = frame.stats;
+                if k >= warmup {
+                    times.push(ms);
+                }
+            }
+            times.sort_by(f64::total_cmp);
+            let median = if times.len() % 2 == 1 {
+                times[times.len() / 2]
+            } else {
+                0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+            };
+            let json = serde_json::json!({
+                "frames": frames,
+                "warmup": warmup,
+                "ms_median": median,
+                "ms_min": times[0],
+                "ms_max": times[times.len() - 1],
+                "ms_mean": times.iter().sum::<f64>() / times.len() as f64,
+                "triangles": stats.triangles,
+                "triangles_rasterized": stats.triangles_rasterized,
+                "pixels": scene.render.width as u64 * scene.render.height as u64,
+                "pixels_shaded": stats.pixels_shaded,
+                "width": scene.render.width,
+                "height": scene.render.height,
+                "shading": format!("{:?}", scene.render.shading).to_lowercase(),
+                "threads": r.threads(),
+            });
+            println!("{json}");
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    // A bug must still end in one line and a non-zero status, never a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("litpipe: internal error: {info}");
+    }));
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(Failure(message))) => {
+            eprintln!("litpipe: error: {message}");
+            ExitCode::FAILURE
+        }
+        Err(_) => ExitCode::from(101),
+    }
 }

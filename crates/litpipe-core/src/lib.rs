@@ -27,12 +27,15 @@
 pub mod lighting;
 pub mod mesh;
 pub mod normals;
+pub mod pipeline;
 pub mod primitives;
 pub mod scene;
+pub mod validate;
 
 pub use glam;
 pub use mesh::{Mesh, MeshError};
 pub use normals::NormalMode;
+pub use pipeline::{Frame, FrameStats, Outputs, RenderError, Renderer};
 pub use scene::{
     Camera, Cull, Encoding, Interpolation, Light, LightKind, Material, Object, Projection,
     RenderSettings, Scene, Shading, SpecularModel, Transform, Viewer,

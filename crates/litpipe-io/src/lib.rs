@@ -1,14 +1,45 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
+//! litpipe's edges: scene files, mesh files and images. The core (`litpipe`) does no I/O.
+//!
+//! - [`scene_file`]: TOML scenes in the scene contract's format, with errors that point at the
+//!   line and column and suggest the nearest valid key;
+//! - [`mesh_file`]: OBJ meshes;
+//! - [`image`]: PNG files, written atomically;
+//! - [`framing`]: a default camera, lights and material for any mesh;
+//! - [`default_scene`]: the lecture's room (slides 19 and 20), embedded.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod framing;
+pub mod image;
+pub mod mesh_file;
+pub mod scene_file;
+
+pub use error::{ErrorKind, LoadError};
+
+use std::path::Path;
+
+/// The TOML of the embedded default scene, the lecture's room.
+pub const ROOM_TOML: &str = include_str!("../../../scenes/room.toml");
+
+/// The lecture's room: purple walls, a brown floor, a desk with a computer, a chair, a teapot,
+/// a vase, a potted plant and a white sphere hanging from the ceiling (slides 19 and 20).
+pub fn default_scene() -> litpipe::Scene {
+    scene_file::parse(ROOM_TOML, Path::new("<built-in room>"), Path::new(""))
+        .expect("the embedded room scene is valid (tested)")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
+/// Reads a scene or a mesh: a `.toml` file is a scene, anything else a mesh framed
+/// automatically with `render` as its settings.
+pub fn load_scene_or_mesh(path: &Path, render: litpipe::RenderSettings) -> Result<litpipe::Scene, LoadError> {
+    let is_toml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if is_toml {
+        scene_file::load(path)
+    } else {
+        let mesh = mesh_file::load(path)?;
+        let mesh = litpipe::normals::apply(mesh, litpipe::NormalMode::File);
+        Ok(framing::frame_mesh(std::sync::Arc::new(mesh), render))
     }
 }

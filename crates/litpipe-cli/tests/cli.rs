@@ -1,0 +1,204 @@
+//! The command line as a user meets it: exit status, one clear error line, no partial files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn litpipe(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_litpipe"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the litpipe binary runs")
+}
+
+fn scenes() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes"))
+}
+
+/// Runs a failing render of `scene_text` (written to `scene.toml`) and returns stderr,
+/// checking the exit status, that stderr is one line with no panic, and that no output appears.
+fn fails(scene_text: &str, extra: &[(&str, &str)]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("scene.toml"), scene_text).unwrap();
+    for (name, text) in extra {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let out = litpipe(&["render", "scene.toml", "-o", "out.png"], dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "expected failure; stderr: {stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{stderr}");
+    assert!(!dir.path().join("out.png").exists(), "no output file on failure");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+    assert!(leftovers.iter().all(|n| !n.to_string_lossy().ends_with(".tmp")), "no temporary files: {leftovers:?}");
+    stderr
+}
+
+const GOOD: &str = r#"
+[render]
+width = 32
+height = 24
+[materials.red]
+color = [1.0, 0.0, 0.0]
+[[objects]]
+mesh = "sphere"
+material = "red"
+"#;
+
+#[test]
+fn no_arguments_renders_the_room() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = litpipe(&[], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (w, h, rgb) = litpipe_io::image::read_png(&dir.path().join("render.png")).unwrap();
+    assert_eq!((w, h), (800, 600));
+    assert!(rgb.iter().any(|&b| b > 0));
+}
+
+#[test]
+fn renders_a_scene_file_with_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
+    let out = litpipe(&["render", "s.toml", "-o", "x.png", "--width", "40", "--shading", "flat", "--threads", "1"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (w, h, _) = litpipe_io::image::read_png(&dir.path().join("x.png")).unwrap();
+    assert_eq!((w, h), (40, 24));
+}
+
+#[test]
+fn renders_a_mesh_file_framed_automatically() {
+    let dir = tempfile::tempdir().unwrap();
+    // A tetrahedron, with one degenerate triangle that must be skipped, not fatal.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 1 1 2\n";
+    std::fs::write(dir.path().join("tet.obj"), obj).unwrap();
+    let out = litpipe(&["render", "tet.obj", "--width", "64", "--height", "48"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (_, _, rgb) = litpipe_io::image::read_png(&dir.path().join("render.png")).unwrap();
+    // The mesh is framed: the centre pixel is on it, the corner is background.
+    let centre = 3 * (24 * 64 + 32);
+    assert!(rgb[centre] > 20, "the framed mesh covers the centre");
+    assert_eq!(&rgb[0..3], &[0, 0, 0]);
+}
+
+#[test]
+fn bench_prints_one_json_object() {
+    let out = litpipe(&["bench", "room", "--frames", "3", "--warmup", "1", "--width", "64", "--height", "48"], &scenes());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["frames", "ms_median", "ms_min", "triangles", "pixels"] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["frames"], 3);
+    assert_eq!(v["pixels"], 64 * 48);
+}
+
+#[test]
+fn missing_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = litpipe(&["render", "nope.toml", "-o", "out.png"], dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("nope.toml: no such file"), "{stderr}");
+    assert!(!dir.path().join("out.png").exists());
+}
+
+#[test]
+fn malformed_toml_names_line_and_column() {
+    let e = fails("[render]\nwidth = 32\nheight = = 3\n", &[]);
+    assert!(e.contains("scene.toml:3:"), "{e}");
+}
+
+#[test]
+fn unknown_key_suggests_the_nearest() {
+    let e = fails("[render]\nwidht = 32\n", &[]);
+    assert!(e.contains("scene.toml:2:1") && e.contains("unknown key `widht`; did you mean `width`?"), "{e}");
+    let e = fails("[render]\nshading = \"phongg\"\n", &[]);
+    assert!(e.contains("did you mean `phong`?"), "{e}");
+    let e = fails("[[objects]]\nmesh = \"sphere\"\nsegmnets = 8\n", &[]);
+    assert!(e.contains("did you mean `segments`?"), "{e}");
+}
+
+#[test]
+fn wrong_type_is_an_error() {
+    let e = fails("[render]\nwidth = \"big\"\n", &[]);
+    assert!(e.contains("scene.toml:2:9") && e.contains("invalid type"), "{e}");
+}
+
+#[test]
+fn nan_and_infinity_are_errors() {
+    let e = fails(&GOOD.replace("color = [1.0, 0.0, 0.0]", "color = [1.0, 0.0, 0.0]\nka = nan"), &[]);
+    assert!(e.contains("materials.red.ka") && e.contains("finite"), "{e}");
+    let e = fails(&format!("{GOOD}\n[camera]\nfov_y = inf\n"), &[]);
+    assert!(e.contains("camera.fov_y") && e.contains("scene.toml:"), "{e}");
+}
+
+#[test]
+fn sizes_out_of_range_are_errors() {
+    let e = fails("[render]\nwidth = 0\n", &[]);
+    assert!(e.contains("scene.toml:2:9") && e.contains("1..=16384"), "{e}");
+    let e = fails("[render]\nheight = 20000\n", &[]);
+    assert!(e.contains("1..=16384"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
+    let out = litpipe(&["render", "s.toml", "-o", "o.png", "--width", "0"], dir.path());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("render.width"));
+    assert!(!dir.path().join("o.png").exists());
+}
+
+#[test]
+fn missing_material_is_an_error() {
+    let e = fails(&GOOD.replace("material = \"red\"", "material = \"rde\""), &[]);
+    assert!(e.contains("unknown material \"rde\"; did you mean \"red\"?"), "{e}");
+}
+
+#[test]
+fn missing_mesh_file_is_an_error() {
+    let e = fails("[[objects]]\nmesh = \"missing.obj\"\n", &[]);
+    assert!(e.contains("scene.toml:2:8") && e.contains("missing.obj not found"), "{e}");
+}
+
+#[test]
+fn out_of_range_obj_index_is_an_error() {
+    let e = fails("[[objects]]\nmesh = \"bad.obj\"\n", &[("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")]);
+    assert!(e.contains("bad.obj:4:7") && e.contains("vertex 9"), "{e}");
+}
+
+#[test]
+fn unknown_primitive_and_parameter_are_errors() {
+    let e = fails("[[objects]]\nmesh = \"spheer\"\n", &[]);
+    assert!(e.contains("did you mean \"sphere\"?"), "{e}");
+    let e = fails("[[objects]]\nmesh = \"cube\"\nrings = 3\n", &[]);
+    assert!(e.contains("scene.toml:3:9") && e.contains("has no parameter `rings`"), "{e}");
+    let e = fails("[[objects]]\nmesh = \"sphere\"\nsegments = 2\n", &[]);
+    assert!(e.contains("segments"), "{e}");
+}
+
+#[test]
+fn bad_light_is_an_error() {
+    let e = fails("[[lights]]\nkind = \"point\"\nintensity = [1.0, 1.0, 1.0]\n", &[]);
+    assert!(e.contains("needs `position`"), "{e}");
+    let e = fails("[[lights]]\nkind = \"spot\"\nposition = [0.0, 1.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncutoff = 120.0\n", &[]);
+    assert!(e.contains("lights[0].cutoff") && e.contains("scene.toml:5:"), "{e}");
+}
+
+#[test]
+fn a_failed_render_keeps_the_old_output() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("out.png"), b"precious").unwrap();
+    std::fs::write(dir.path().join("s.toml"), "[render]\nwidth = -1\n").unwrap();
+    let out = litpipe(&["render", "s.toml", "-o", "out.png"], dir.path());
+    assert!(!out.status.success());
+    assert_eq!(std::fs::read(dir.path().join("out.png")).unwrap(), b"precious");
+}
+
+#[test]
+fn unwritable_output_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
+    let out = litpipe(&["render", "s.toml", "-o", "no/such/dir/out.png"], dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("no/such/dir/out.png") && stderr.contains("folder does not exist"), "{stderr}");
+}

@@ -1,0 +1,324 @@
+//! The pipeline: a sort-middle tiled rasterizer (Molnar et al. 1994), in stage order.
+//!
+//! ```text
+//! vertex ──► clip ──► setup + binning ──► per tile: raster ──► shade ──► output
+//! (par over   (per     (par over fixed      (par over tiles; each replays its triangles in
+//!  vertices)   tri)     triangle chunks)      submission order, so the image never depends
+//!                                              on the number of threads)
+//! ```
+//!
+//! Data between stages lives in flat arrays owned by the [`Renderer`] and reused from frame to
+//! frame; the per-pixel loops do no allocation and no dynamic dispatch.
+
+pub(crate) mod clip;
+pub mod output;
+pub(crate) mod raster;
+pub(crate) mod setup;
+pub(crate) mod shade;
+pub(crate) mod vertex;
+
+use crate::lighting::{EyeLight, LightingModel};
+use crate::scene::{Material, RenderSettings, Scene};
+use crate::validate::{self, SceneError};
+use glam::{Mat4, Vec3};
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+/// Values that are fixed for a frame: matrices, eye-space lights, materials.
+pub(crate) struct FrameContext {
+    pub settings: RenderSettings,
+    pub eye_from_world: Mat4,
+    pub clip_from_eye: Mat4,
+    pub lights: Vec<EyeLight>,
+    pub ambient: Vec3,
+    pub model: LightingModel,
+    pub materials: Vec<Material>,
+}
+
+impl FrameContext {
+    fn new(scene: &Scene) -> Self {
+        let settings = scene.render.clone();
+        let eye_from_world = scene.camera.eye_from_world();
+        let aspect = settings.width as f32 / settings.height as f32;
+        FrameContext {
+            eye_from_world,
+            clip_from_eye: scene.camera.clip_from_eye(aspect),
+            lights: scene
+                .lights
+                .iter()
+                .map(|l| EyeLight::from_world(l, &eye_from_world))
+                .collect(),
+            ambient: scene.ambient,
+            model: LightingModel {
+                specular: settings.specular,
+                viewer: settings.viewer,
+                attenuate_specular: settings.attenuate_specular,
+            },
+            materials: scene.objects.iter().map(|o| o.material).collect(),
+            settings,
+        }
+    }
+}
+
+/// Which images a render produces besides the encoded colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Outputs {
+    /// The unclamped linear intensity per pixel, RGB `f32`.
+    pub linear: bool,
+    /// The window depth in [0, 1] per pixel (1 where nothing was drawn).
+    pub depth: bool,
+    /// How many triangles covered each pixel centre, before the depth test (overdraw).
+    pub coverage: bool,
+    /// The interpolated eye-space position per pixel, XYZ `f32` (0 where nothing was drawn).
+    pub position: bool,
+    /// The shading normal per pixel, eye space, XYZ `f32`: the face normal for flat shading,
+    /// the renormalised interpolated normal otherwise (0 where nothing was drawn).
+    pub normal: bool,
+}
+
+/// Counts of what a frame did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FrameStats {
+    /// Triangles submitted.
+    pub triangles: usize,
+    /// Triangles (after clipping) that reached the rasterizer.
+    pub triangles_rasterized: usize,
+    /// Pixels covered by a triangle after the depth test.
+    pub pixels_shaded: usize,
+}
+
+/// A rendered image.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// RGB bytes, row 0 at the top, `3 * width * height` of them.
+    pub color: Vec<u8>,
+    /// Unclamped linear RGB, if requested.
+    pub linear: Option<Vec<f32>>,
+    /// Window depth, if requested.
+    pub depth: Option<Vec<f32>>,
+    /// Coverage counts, if requested.
+    pub coverage: Option<Vec<u32>>,
+    /// Eye-space positions, if requested.
+    pub position: Option<Vec<f32>>,
+    /// Eye-space shading normals, if requested.
+    pub normal: Option<Vec<f32>>,
+    /// What the frame did.
+    pub stats: FrameStats,
+}
+
+impl Frame {
+    /// The bytes of pixel `(x, y)`.
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        [self.color[i], self.color[i + 1], self.color[i + 2]]
+    }
+
+    /// The unclamped linear intensity of pixel `(x, y)`, if it was requested.
+    pub fn linear_pixel(&self, x: u32, y: u32) -> Option<Vec3> {
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        self.linear
+            .as_ref()
+            .map(|l| Vec3::new(l[i], l[i + 1], l[i + 2]))
+    }
+}
+
+/// Everything written for one pixel.
+pub(crate) struct PixelOut {
+    pub bytes: [u8; 3],
+    pub linear: Vec3,
+    pub depth: f32,
+    pub coverage: u32,
+    pub position: Vec3,
+    pub normal: Vec3,
+}
+
+/// Raw pointers into a frame's planes, written by the tiles in parallel.
+pub(crate) struct FrameTarget {
+    width: usize,
+    color: *mut u8,
+    linear: *mut f32,
+    depth: *mut f32,
+    coverage: *mut u32,
+    position: *mut f32,
+    normal: *mut f32,
+}
+
+// Safety: every tile writes a disjoint set of pixels (see `FrameTarget::write`).
+unsafe impl Sync for FrameTarget {}
+unsafe impl Send for FrameTarget {}
+
+impl FrameTarget {
+    /// Writes pixel `(x, y)` to every plane the frame has.
+    ///
+    /// # Safety
+    /// `(x, y)` must be inside the image, and no other thread may write the same pixel.
+    #[inline]
+    pub unsafe fn write(&self, x: usize, y: usize, px: &PixelOut) {
+        let i = y * self.width + x;
+        // Safety: the caller guarantees `i` is in bounds and exclusively ours; null planes
+        // were not requested and are skipped.
+        unsafe {
+            self.color.add(3 * i).copy_from_nonoverlapping(px.bytes.as_ptr(), 3);
+            for (plane, v) in [(self.linear, px.linear), (self.position, px.position), (self.normal, px.normal)] {
+                if !plane.is_null() {
+                    plane.add(3 * i).copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
+                }
+            }
+            if !self.depth.is_null() {
+                *self.depth.add(i) = px.depth;
+            }
+            if !self.coverage.is_null() {
+                *self.coverage.add(i) = px.coverage;
+            }
+        }
+    }
+}
+
+/// Why a render failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The scene has a value out of range.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The thread pool could not be started.
+    #[error("could not start {threads} rendering threads: {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// The system's reason.
+        message: String,
+    },
+}
+
+/// Memory reused from frame to frame.
+#[derive(Default)]
+struct Scratch {
+    vertices: vertex::VertexStream,
+    triangles: vertex::TriangleStream,
+    objects: Vec<vertex::ObjectInfo>,
+    chunks: Vec<setup::Chunk>,
+}
+
+/// Renders scenes with a fixed number of threads, reusing its memory between frames.
+pub struct Renderer {
+    pool: rayon::ThreadPool,
+    scratch: Mutex<Scratch>,
+}
+
+impl Renderer {
+    /// A renderer with `threads` worker threads; 0 means one per core.
+    pub fn new(threads: usize) -> Result<Self, RenderError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("litpipe-{i}"))
+            .build()
+            .map_err(|e| RenderError::Threads {
+                threads,
+                message: e.to_string(),
+            })?;
+        Ok(Renderer {
+            pool,
+            scratch: Mutex::new(Scratch::default()),
+        })
+    }
+
+    /// The number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Renders the encoded colour image.
+    pub fn render(&self, scene: &Scene) -> Result<Frame, RenderError> {
+        self.render_with(scene, Outputs::default())
+    }
+
+    /// Renders the colour image and the extra `outputs`.
+    pub fn render_with(&self, scene: &Scene, outputs: Outputs) -> Result<Frame, RenderError> {
+        validate::scene(scene)?;
+        let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let scratch: &mut Scratch = &mut guard;
+        Ok(self.pool.install(|| render_frame(scene, outputs, scratch)))
+    }
+}
+
+/// One frame, on the current rayon pool.
+fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame {
+    let ctx = FrameContext::new(scene);
+    let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
+    let Scratch {
+        vertices,
+        triangles,
+        objects,
+        chunks,
+    } = scratch;
+
+    // 1. Vertex stage.
+    vertex::run(scene, &ctx, vertices, triangles, objects);
+
+    // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
+    let n_triangles = triangles.indices.len();
+    let n_chunks = n_triangles.div_ceil(setup::CHUNK);
+    chunks.resize_with(n_chunks.max(chunks.len()), setup::Chunk::default);
+    let chunks = &mut chunks[..n_chunks];
+    chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+        let start = c * setup::CHUNK;
+        let end = (start + setup::CHUNK).min(n_triangles);
+        setup::setup_chunk(start..end, &ctx, &viewport, vertices, triangles, objects, chunk);
+    });
+
+    // 4-6. Per tile: raster, shade, output.
+    let n_pixels = (viewport.width * viewport.height) as usize;
+    let mut frame = Frame {
+        width: viewport.width,
+        height: viewport.height,
+        color: vec![0; 3 * n_pixels],
+        linear: outputs.linear.then(|| vec![0.0; 3 * n_pixels]),
+        depth: outputs.depth.then(|| vec![0.0; n_pixels]),
+        coverage: outputs.coverage.then(|| vec![0; n_pixels]),
+        position: outputs.position.then(|| vec![0.0; 3 * n_pixels]),
+        normal: outputs.normal.then(|| vec![0.0; 3 * n_pixels]),
+        stats: FrameStats {
+            triangles: n_triangles,
+            triangles_rasterized: chunks.iter().map(|c| c.tris.len()).sum(),
+            pixels_shaded: 0,
+        },
+    };
+    let target = FrameTarget {
+        width: viewport.width as usize,
+        color: frame.color.as_mut_ptr(),
+        linear: frame.linear.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        depth: frame.depth.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        coverage: frame.coverage.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        position: frame.position.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        normal: frame.normal.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+    };
+    let inputs = shade::ShadeInputs {
+        ctx: &ctx,
+        vertices,
+        triangles,
+        objects,
+        chunks,
+    };
+    let shaded: usize = (0..viewport.n_tiles())
+        .into_par_iter()
+        .map_init(raster::TileBuffers::new, |buf, tile| {
+            let tx = tile as u32 % viewport.tiles_x;
+            let ty = tile as u32 / viewport.tiles_x;
+            let rect = [
+                (tx * setup::TILE) as i32,
+                (ty * setup::TILE) as i32,
+                ((tx + 1) * setup::TILE).min(viewport.width) as i32 - 1,
+                ((ty + 1) * setup::TILE).min(viewport.height) as i32 - 1,
+            ];
+            raster::raster_tile(chunks, tile, rect, buf, outputs.coverage);
+            shade::shade_tile(&inputs, rect, buf, &target, outputs);
+            buf.id.iter().filter(|&&id| id != raster::NO_TRIANGLE).count()
+        })
+        .sum();
+    frame.stats.pixels_shaded = shaded;
+    frame
+}

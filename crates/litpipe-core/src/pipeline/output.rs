@@ -1,0 +1,59 @@
+//! Stage 6, output: the displayed value is `clamp(I, 0, 1)`, encoded as a byte.
+
+use crate::scene::Encoding;
+use glam::Vec3;
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
+#[inline]
+pub fn srgb_from_linear(v: f32) -> f32 {
+    if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
+#[inline]
+pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
+    // `clamp` keeps NaN; `max`/`min` map it to 0, which is the safer byte.
+    let v = i.max(0.0).min(1.0);
+    let v = match encoding {
+        Encoding::Linear => v,
+        Encoding::Srgb => srgb_from_linear(v),
+    };
+    (v * 255.0).round() as u8
+}
+
+/// A colour's three bytes.
+#[inline]
+pub fn encode(c: Vec3, encoding: Encoding) -> [u8; 3] {
+    [
+        encode_channel(c.x, encoding),
+        encode_channel(c.y, encoding),
+        encode_channel(c.z, encoding),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_encoding_rounds_and_clamps() {
+        assert_eq!(encode_channel(0.5, Encoding::Linear), 128);
+        assert_eq!(encode_channel(0.2, Encoding::Linear), 51);
+        assert_eq!(encode_channel(-1.0, Encoding::Linear), 0);
+        assert_eq!(encode_channel(7.0, Encoding::Linear), 255);
+        assert_eq!(encode_channel(f32::NAN, Encoding::Linear), 0);
+    }
+
+    #[test]
+    fn srgb_encoding_follows_the_standard_curve() {
+        // Linear 0.5 is sRGB 0.7354, byte 188; the linear toe below 0.0031308.
+        assert_eq!(encode_channel(0.5, Encoding::Srgb), 188);
+        assert_eq!(encode_channel(0.002, Encoding::Srgb), 7);
+        assert_eq!(encode_channel(1.0, Encoding::Srgb), 255);
+        assert!((srgb_from_linear(0.18) - 0.461_356).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,150 @@
+//! Stage 5, shading: each visible pixel once, from the visibility buffer.
+//!
+//! For the triangle that won the pixel, the screen-space weights `l_i = E_i / (2 area)` come
+//! from the exact edge functions at the pixel centre. With perspective-correct interpolation
+//! the weights become `b_i = (l_i / w_i) / sum_j (l_j / w_j)` (Heckbert and Moreton 1991):
+//! attributes over `w` are linear in screen space, attributes themselves are not (slide 36).
+//! With `Interpolation::Screen` the weights stay `l_i`, the lecture's artifact.
+//!
+//! The weights are then mapped back to the original, unclipped triangle, and:
+//! - flat: the triangle's colour from setup (the equation at the centroid with the face normal);
+//! - Gouraud: the vertex colours, interpolated unclamped (slide 26);
+//! - Phong: the vertex normals and eye-space positions, interpolated, the normal renormalised,
+//!   and the equation evaluated here (slide 28).
+//!
+//! The displayed value is clamped and encoded by `output`.
+
+use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
+use super::setup::{Chunk, TILE, TriSetup};
+use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
+use super::{FrameContext, FrameTarget, Outputs, PixelOut};
+use crate::lighting::illuminate;
+use crate::scene::{Interpolation, Shading};
+use glam::Vec3;
+
+/// Everything the shading of a tile reads.
+pub(crate) struct ShadeInputs<'a> {
+    pub ctx: &'a FrameContext,
+    pub vertices: &'a VertexStream,
+    pub triangles: &'a TriangleStream,
+    pub objects: &'a [ObjectInfo],
+    pub chunks: &'a [Chunk],
+}
+
+/// Weights of the original triangle's vertices at the centre of pixel `(x, y)`.
+#[inline]
+pub(crate) fn weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation) -> Vec3 {
+    let l = Vec3::new(
+        tri.edges[0].at_pixel(x, y) as f32,
+        tri.edges[1].at_pixel(x, y) as f32,
+        tri.edges[2].at_pixel(x, y) as f32,
+    ) * tri.inv_area2;
+    let b = match interpolation {
+        Interpolation::Perspective => {
+            let q = l * Vec3::from_array(tri.inv_w);
+            q / q.element_sum()
+        }
+        Interpolation::Screen => l,
+    };
+    b.x * tri.bary[0] + b.y * tri.bary[1] + b.z * tri.bary[2]
+}
+
+/// The eye-space position and shading normal at pixel `(x, y)` of `tri`.
+pub(crate) fn geometry(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> (Vec3, Vec3) {
+    let ctx = inputs.ctx;
+    let w = weights(tri, x, y, ctx.settings.interpolation);
+    let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+    let v = inputs.vertices;
+    let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
+    let mut n = if ctx.settings.shading == Shading::Flat {
+        let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+        let f = crate::normals::face_normal([v.eye_position[i0], v.eye_position[i1], v.eye_position[i2]]);
+        if object.mirrored { -f } else { f }
+    } else {
+        (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2]).normalize_or_zero()
+    };
+    if tri.back_facing && ctx.settings.two_sided {
+        n = -n;
+    }
+    (p, n)
+}
+
+/// The unclamped intensity of pixel `(x, y)`, which triangle `tri` covers.
+#[inline]
+pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> Vec3 {
+    let ctx = inputs.ctx;
+    if ctx.settings.shading == Shading::Flat {
+        return tri.flat_color;
+    }
+    let w = weights(tri, x, y, ctx.settings.interpolation);
+    let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+    match ctx.settings.shading {
+        Shading::Gouraud => {
+            let colors = if tri.back_facing && ctx.settings.two_sided {
+                &inputs.vertices.color_back
+            } else {
+                &inputs.vertices.color_front
+            };
+            w.x * colors[i0] + w.y * colors[i1] + w.z * colors[i2]
+        }
+        _ => {
+            let v = inputs.vertices;
+            let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
+            let mut n =
+                (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
+                    .normalize_or_zero();
+            if tri.back_facing && ctx.settings.two_sided {
+                n = -n;
+            }
+            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+            illuminate(
+                p,
+                n,
+                &ctx.materials[object.material as usize],
+                ctx.ambient,
+                &ctx.lights,
+                &ctx.model,
+            )
+        }
+    }
+}
+
+/// Shades every pixel of a rasterized tile and writes it to the frame.
+pub(crate) fn shade_tile(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    buf: &TileBuffers,
+    target: &FrameTarget,
+    outputs: Outputs,
+) {
+    let encoding = inputs.ctx.settings.encoding;
+    let background = inputs.ctx.settings.background;
+    let background_bytes = super::output::encode(background, encoding);
+    for y in rect[1]..=rect[3] {
+        let row = ((y - rect[1]) as u32 * TILE) as usize;
+        for x in rect[0]..=rect[2] {
+            let i = row + (x - rect[0]) as usize;
+            let id = buf.id[i];
+            let mut px = PixelOut {
+                bytes: background_bytes,
+                linear: background,
+                depth: 1.0,
+                coverage: buf.coverage[i],
+                position: Vec3::ZERO,
+                normal: Vec3::ZERO,
+            };
+            if id != NO_TRIANGLE {
+                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                px.linear = shade_pixel(inputs, tri, x, y);
+                px.bytes = super::output::encode(px.linear, encoding);
+                px.depth = buf.depth[i];
+                if outputs.position || outputs.normal {
+                    (px.position, px.normal) = geometry(inputs, tri, x, y);
+                }
+            }
+            // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y`
+            // lie inside the image (`rect` is clamped to it).
+            unsafe { target.write(x as usize, y as usize, &px) };
+        }
+    }
+}

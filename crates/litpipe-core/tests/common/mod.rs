@@ -1,0 +1,88 @@
+//! Helpers shared by the integration tests: scenes built in code.
+#![allow(dead_code)]
+
+use litpipe::glam::Vec3;
+use litpipe::scene::*;
+use litpipe::{Frame, Mesh, Outputs, Renderer};
+use std::sync::Arc;
+
+/// A small deterministic generator (SplitMix64), so tests need no seed plumbing.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * ((self.next_u64() >> 40) as f32 / (1u64 << 24) as f32)
+    }
+}
+
+/// An orthographic camera looking down -Z at the xy plane, `height` world units tall.
+pub fn ortho_camera(height: f32) -> Camera {
+    Camera {
+        eye: Vec3::new(0.0, 0.0, 10.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        projection: Projection::Orthographic { height },
+        near: 1.0,
+        far: 20.0,
+    }
+}
+
+pub fn settings(width: u32, height: u32, shading: Shading) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        shading,
+        cull: Cull::None,
+        ..RenderSettings::default()
+    }
+}
+
+pub fn object(mesh: Mesh, material: Material) -> Object {
+    Object {
+        mesh: Arc::new(mesh),
+        material,
+        transform: Transform::default(),
+    }
+}
+
+pub fn scene(render: RenderSettings, camera: Camera, objects: Vec<Object>, lights: Vec<Light>, ambient: Vec3) -> Scene {
+    Scene {
+        render,
+        camera,
+        ambient,
+        lights,
+        objects,
+    }
+}
+
+pub fn render(scene: &Scene, threads: usize, outputs: Outputs) -> Frame {
+    Renderer::new(threads).unwrap().render_with(scene, outputs).unwrap()
+}
+
+/// Coverage counts of `mesh` under `camera`, with culling off.
+pub fn coverage(mesh: Mesh, camera: Camera, width: u32, height: u32) -> Vec<u32> {
+    let s = scene(settings(width, height, Shading::Flat), camera, vec![object(mesh, Material::default())], vec![], Vec3::splat(0.2));
+    render(&s, 2, Outputs { coverage: true, ..Outputs::default() }).coverage.unwrap()
+}
+
+/// A flat, unlit material that shows `color` exactly (emission only).
+pub fn emissive(color: Vec3) -> Material {
+    Material {
+        ambient_color: Vec3::ZERO,
+        diffuse_color: Vec3::ZERO,
+        specular_color: Vec3::ZERO,
+        emission: color,
+        ka: 0.0,
+        kd: 0.0,
+        ks: 0.0,
+        shininess: 1.0,
+    }
+}

@@ -1,0 +1,79 @@
+//! PNG output, written to a temporary file beside the target and renamed into place, so a
+//! failed or interrupted write never leaves a partial image (and never clobbers an old one).
+
+use crate::error::{ErrorKind, LoadError};
+use std::io::Write;
+use std::path::Path;
+
+/// Encodes `rgb` (`3 * width * height` bytes, top row first) as an 8-bit RGB PNG.
+pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, width, height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(rgb)?;
+    }
+    Ok(out)
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder, then a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), LoadError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| LoadError::new(path, ErrorKind::Io, "is not a file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        file_name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        if e.kind() == std::io::ErrorKind::NotFound {
+            LoadError::new(path, ErrorKind::NotFound, "the folder does not exist")
+        } else {
+            LoadError::io(path, &e)
+        }
+    })
+}
+
+/// Writes an RGB image as PNG to `path`, atomically.
+pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), LoadError> {
+    let bytes = encode_png(width, height, rgb)
+        .map_err(|e| LoadError::new(path, ErrorKind::Io, format!("PNG encoding failed: {e}")))?;
+    write_atomically(path, &bytes)
+}
+
+/// Reads an 8-bit RGB or RGBA PNG into `(width, height, rgb)`.
+pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LoadError> {
+    let file = std::fs::File::open(path).map_err(|e| LoadError::io(path, &e))?;
+    let bad = |e: png::DecodingError| LoadError::new(path, ErrorKind::Invalid, format!("not a readable PNG: {e}"));
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().map_err(bad)?;
+    let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+    let info = reader.next_frame(&mut buf).map_err(bad)?;
+    let data = &buf[..info.buffer_size()];
+    let rgb = match info.color_type {
+        png::ColorType::Rgb => data.to_vec(),
+        png::ColorType::Rgba => data.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+        png::ColorType::Grayscale => data.iter().flat_map(|&g| [g, g, g]).collect(),
+        png::ColorType::GrayscaleAlpha => data.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0]]).collect(),
+        png::ColorType::Indexed => {
+            return Err(LoadError::new(path, ErrorKind::Invalid, "indexed PNGs are not supported"));
+        }
+    };
+    Ok((info.width, info.height, rgb))
+}
