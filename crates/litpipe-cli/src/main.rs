@@ -8,7 +8,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "litpipe", version, about = "The lit rasterization pipeline of the lecture Illumination and Shading, on the CPU")]
+#[command(
+    name = "litpipe",
+    version,
+    about = "The lit rasterization pipeline of the lecture Illumination and Shading, on the CPU"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

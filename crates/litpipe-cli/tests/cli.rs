@@ -28,10 +28,25 @@ fn fails(scene_text: &str, extra: &[(&str, &str)]) -> String {
     assert!(!out.status.success(), "expected failure; stderr: {stderr}");
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
-    assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "{stderr}");
-    assert!(!dir.path().join("out.png").exists(), "no output file on failure");
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
-    assert!(leftovers.iter().all(|n| !n.to_string_lossy().ends_with(".tmp")), "no temporary files: {leftovers:?}");
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"),
+        "{stderr}"
+    );
+    assert!(
+        !dir.path().join("out.png").exists(),
+        "no output file on failure"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name())
+        .collect();
+    assert!(
+        leftovers
+            .iter()
+            .all(|n| !n.to_string_lossy().ends_with(".tmp")),
+        "no temporary files: {leftovers:?}"
+    );
     stderr
 }
 
@@ -50,7 +65,11 @@ material = "red"
 fn no_arguments_renders_the_room() {
     let dir = tempfile::tempdir().unwrap();
     let out = litpipe(&[], dir.path());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (w, h, rgb) = litpipe_io::image::read_png(&dir.path().join("render.png")).unwrap();
     assert_eq!((w, h), (800, 600));
     assert!(rgb.iter().any(|&b| b > 0));
@@ -60,8 +79,26 @@ fn no_arguments_renders_the_room() {
 fn renders_a_scene_file_with_overrides() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
-    let out = litpipe(&["render", "s.toml", "-o", "x.png", "--width", "40", "--shading", "flat", "--threads", "1"], dir.path());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = litpipe(
+        &[
+            "render",
+            "s.toml",
+            "-o",
+            "x.png",
+            "--width",
+            "40",
+            "--shading",
+            "flat",
+            "--threads",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (w, h, _) = litpipe_io::image::read_png(&dir.path().join("x.png")).unwrap();
     assert_eq!((w, h), (40, 24));
 }
@@ -69,22 +106,44 @@ fn renders_a_scene_file_with_overrides() {
 #[test]
 fn renders_a_mesh_file_framed_automatically() {
     let dir = tempfile::tempdir().unwrap();
-    // A tetrahedron, with one degenerate triangle that must be skipped, not fatal.
-    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 1 1 2\n";
-    std::fs::write(dir.path().join("tet.obj"), obj).unwrap();
-    let out = litpipe(&["render", "tet.obj", "--width", "64", "--height", "48"], dir.path());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A cube of quads far from the origin, with one degenerate triangle that must be skipped.
+    let obj = "v 10 10 10\nv 12 10 10\nv 12 12 10\nv 10 12 10\nv 10 10 12\nv 12 10 12\nv 12 12 12\nv 10 12 12\n\
+               f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\nf 1 1 2\n";
+    std::fs::write(dir.path().join("cube.obj"), obj).unwrap();
+    let out = litpipe(
+        &["render", "cube.obj", "--width", "64", "--height", "48"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (_, _, rgb) = litpipe_io::image::read_png(&dir.path().join("render.png")).unwrap();
     // The mesh is framed: the centre pixel is on it, the corner is background.
     let centre = 3 * (24 * 64 + 32);
-    assert!(rgb[centre] > 20, "the framed mesh covers the centre");
+    assert_ne!(
+        &rgb[centre..centre + 3],
+        &[0, 0, 0],
+        "the framed mesh covers the centre"
+    );
+    assert!(rgb[centre] > 40, "and it is lit");
     assert_eq!(&rgb[0..3], &[0, 0, 0]);
 }
 
 #[test]
 fn bench_prints_one_json_object() {
-    let out = litpipe(&["bench", "room", "--frames", "3", "--warmup", "1", "--width", "64", "--height", "48"], &scenes());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = litpipe(
+        &[
+            "bench", "room", "--frames", "3", "--warmup", "1", "--width", "64", "--height", "48",
+        ],
+        &scenes(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in ["frames", "ms_median", "ms_min", "triangles", "pixels"] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
@@ -112,7 +171,10 @@ fn malformed_toml_names_line_and_column() {
 #[test]
 fn unknown_key_suggests_the_nearest() {
     let e = fails("[render]\nwidht = 32\n", &[]);
-    assert!(e.contains("scene.toml:2:1") && e.contains("unknown key `widht`; did you mean `width`?"), "{e}");
+    assert!(
+        e.contains("scene.toml:2:1") && e.contains("unknown key `widht`; did you mean `width`?"),
+        "{e}"
+    );
     let e = fails("[render]\nshading = \"phongg\"\n", &[]);
     assert!(e.contains("did you mean `phong`?"), "{e}");
     let e = fails("[[objects]]\nmesh = \"sphere\"\nsegmnets = 8\n", &[]);
@@ -122,26 +184,47 @@ fn unknown_key_suggests_the_nearest() {
 #[test]
 fn wrong_type_is_an_error() {
     let e = fails("[render]\nwidth = \"big\"\n", &[]);
-    assert!(e.contains("scene.toml:2:9") && e.contains("invalid type"), "{e}");
+    assert!(
+        e.contains("scene.toml:2:9") && e.contains("invalid type"),
+        "{e}"
+    );
 }
 
 #[test]
 fn nan_and_infinity_are_errors() {
-    let e = fails(&GOOD.replace("color = [1.0, 0.0, 0.0]", "color = [1.0, 0.0, 0.0]\nka = nan"), &[]);
-    assert!(e.contains("materials.red.ka") && e.contains("finite"), "{e}");
+    let e = fails(
+        &GOOD.replace(
+            "color = [1.0, 0.0, 0.0]",
+            "color = [1.0, 0.0, 0.0]\nka = nan",
+        ),
+        &[],
+    );
+    assert!(
+        e.contains("materials.red.ka") && e.contains("finite"),
+        "{e}"
+    );
     let e = fails(&format!("{GOOD}\n[camera]\nfov_y = inf\n"), &[]);
-    assert!(e.contains("camera.fov_y") && e.contains("scene.toml:"), "{e}");
+    assert!(
+        e.contains("camera.fov_y") && e.contains("scene.toml:"),
+        "{e}"
+    );
 }
 
 #[test]
 fn sizes_out_of_range_are_errors() {
     let e = fails("[render]\nwidth = 0\n", &[]);
-    assert!(e.contains("scene.toml:2:9") && e.contains("1..=16384"), "{e}");
+    assert!(
+        e.contains("scene.toml:2:9") && e.contains("1..=16384"),
+        "{e}"
+    );
     let e = fails("[render]\nheight = 20000\n", &[]);
     assert!(e.contains("1..=16384"), "{e}");
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
-    let out = litpipe(&["render", "s.toml", "-o", "o.png", "--width", "0"], dir.path());
+    let out = litpipe(
+        &["render", "s.toml", "-o", "o.png", "--width", "0"],
+        dir.path(),
+    );
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("render.width"));
     assert!(!dir.path().join("o.png").exists());
@@ -149,19 +232,31 @@ fn sizes_out_of_range_are_errors() {
 
 #[test]
 fn missing_material_is_an_error() {
-    let e = fails(&GOOD.replace("material = \"red\"", "material = \"rde\""), &[]);
-    assert!(e.contains("unknown material \"rde\"; did you mean \"red\"?"), "{e}");
+    let e = fails(
+        &GOOD.replace("material = \"red\"", "material = \"rde\""),
+        &[],
+    );
+    assert!(
+        e.contains("unknown material \"rde\"; did you mean \"red\"?"),
+        "{e}"
+    );
 }
 
 #[test]
 fn missing_mesh_file_is_an_error() {
     let e = fails("[[objects]]\nmesh = \"missing.obj\"\n", &[]);
-    assert!(e.contains("scene.toml:2:8") && e.contains("missing.obj not found"), "{e}");
+    assert!(
+        e.contains("scene.toml:2:8") && e.contains("missing.obj not found"),
+        "{e}"
+    );
 }
 
 #[test]
 fn out_of_range_obj_index_is_an_error() {
-    let e = fails("[[objects]]\nmesh = \"bad.obj\"\n", &[("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")]);
+    let e = fails(
+        "[[objects]]\nmesh = \"bad.obj\"\n",
+        &[("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")],
+    );
     assert!(e.contains("bad.obj:4:7") && e.contains("vertex 9"), "{e}");
 }
 
@@ -170,17 +265,29 @@ fn unknown_primitive_and_parameter_are_errors() {
     let e = fails("[[objects]]\nmesh = \"spheer\"\n", &[]);
     assert!(e.contains("did you mean \"sphere\"?"), "{e}");
     let e = fails("[[objects]]\nmesh = \"cube\"\nrings = 3\n", &[]);
-    assert!(e.contains("scene.toml:3:9") && e.contains("has no parameter `rings`"), "{e}");
+    assert!(
+        e.contains("scene.toml:3:9") && e.contains("has no parameter `rings`"),
+        "{e}"
+    );
     let e = fails("[[objects]]\nmesh = \"sphere\"\nsegments = 2\n", &[]);
     assert!(e.contains("segments"), "{e}");
 }
 
 #[test]
 fn bad_light_is_an_error() {
-    let e = fails("[[lights]]\nkind = \"point\"\nintensity = [1.0, 1.0, 1.0]\n", &[]);
+    let e = fails(
+        "[[lights]]\nkind = \"point\"\nintensity = [1.0, 1.0, 1.0]\n",
+        &[],
+    );
     assert!(e.contains("needs `position`"), "{e}");
-    let e = fails("[[lights]]\nkind = \"spot\"\nposition = [0.0, 1.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncutoff = 120.0\n", &[]);
-    assert!(e.contains("lights[0].cutoff") && e.contains("scene.toml:5:"), "{e}");
+    let e = fails(
+        "[[lights]]\nkind = \"spot\"\nposition = [0.0, 1.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncutoff = 120.0\n",
+        &[],
+    );
+    assert!(
+        e.contains("lights[0].cutoff") && e.contains("scene.toml:5:"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -190,15 +297,24 @@ fn a_failed_render_keeps_the_old_output() {
     std::fs::write(dir.path().join("s.toml"), "[render]\nwidth = -1\n").unwrap();
     let out = litpipe(&["render", "s.toml", "-o", "out.png"], dir.path());
     assert!(!out.status.success());
-    assert_eq!(std::fs::read(dir.path().join("out.png")).unwrap(), b"precious");
+    assert_eq!(
+        std::fs::read(dir.path().join("out.png")).unwrap(),
+        b"precious"
+    );
 }
 
 #[test]
 fn unwritable_output_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), GOOD).unwrap();
-    let out = litpipe(&["render", "s.toml", "-o", "no/such/dir/out.png"], dir.path());
+    let out = litpipe(
+        &["render", "s.toml", "-o", "no/such/dir/out.png"],
+        dir.path(),
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(stderr.contains("no/such/dir/out.png") && stderr.contains("folder does not exist"), "{stderr}");
+    assert!(
+        stderr.contains("no/such/dir/out.png") && stderr.contains("folder does not exist"),
+        "{stderr}"
+    );
 }

@@ -19,7 +19,11 @@ fn default_room() {
 #[test]
 fn teapot_in_each_shading_mode() {
     let mut scene = litpipe_io::scene_file::load(&scenes_dir().join("teapot.toml")).unwrap();
-    for (shading, name) in [(Shading::Flat, "teapot-flat"), (Shading::Gouraud, "teapot-gouraud"), (Shading::Phong, "teapot-phong")] {
+    for (shading, name) in [
+        (Shading::Flat, "teapot-flat"),
+        (Shading::Gouraud, "teapot-gouraud"),
+        (Shading::Phong, "teapot-phong"),
+    ] {
         scene.render.shading = shading;
         let frame = Renderer::new(0).unwrap().render(&scene).unwrap();
         check_golden(name, frame.width, frame.height, &frame.color);

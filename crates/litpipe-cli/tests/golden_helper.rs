@@ -25,7 +25,11 @@ pub fn check_golden(name: &str, width: u32, height: u32, rgb: &[u8]) {
     let (gw, gh, golden) = litpipe_io::image::read_png(&path).unwrap_or_else(|e| {
         panic!("no golden image for `{name}` ({e}); look at the image, then run with BLESS=1")
     });
-    assert_eq!((gw, gh), (width, height), "`{name}`: size differs from the golden image");
+    assert_eq!(
+        (gw, gh),
+        (width, height),
+        "`{name}`: size differs from the golden image"
+    );
     let mut bad = 0usize;
     let mut worst = 0u8;
     let mut diff = vec![0u8; rgb.len()];

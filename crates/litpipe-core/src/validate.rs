@@ -37,14 +37,20 @@ fn finite3(path: &str, v: Vec3) -> Result<(), SceneError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(err(path, format!("must be finite numbers, not {:?}", v.to_array())))
+        Err(err(
+            path,
+            format!("must be finite numbers, not {:?}", v.to_array()),
+        ))
     }
 }
 
 fn non_negative3(path: &str, v: Vec3) -> Result<(), SceneError> {
     finite3(path, v)?;
     if v.min_element() < 0.0 {
-        return Err(err(path, format!("must not be negative, got {:?}", v.to_array())));
+        return Err(err(
+            path,
+            format!("must not be negative, got {:?}", v.to_array()),
+        ));
     }
     Ok(())
 }
@@ -65,7 +71,10 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
     let r = &scene.render;
     for (name, v) in [("render.width", r.width), ("render.height", r.height)] {
         if !(1..=MAX_IMAGE_SIDE).contains(&v) {
-            return Err(err(name, format!("must be in 1..={MAX_IMAGE_SIDE}, got {v}")));
+            return Err(err(
+                name,
+                format!("must be in 1..={MAX_IMAGE_SIDE}, got {v}"),
+            ));
         }
     }
     finite3("render.background", r.background)?;
@@ -80,20 +89,31 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
         return Err(err("camera.near", format!("must be > 0, got {}", c.near)));
     }
     if c.far <= c.near {
-        return Err(err("camera.far", format!("must be greater than near ({}), got {}", c.near, c.far)));
+        return Err(err(
+            "camera.far",
+            format!("must be greater than near ({}), got {}", c.near, c.far),
+        ));
     }
     let forward = c.target - c.eye;
     if forward.length_squared() == 0.0 {
         return Err(err("camera.target", "must differ from camera.eye"));
     }
-    if forward.cross(c.up).length_squared() <= 1e-12 * forward.length_squared() * c.up.length_squared() {
-        return Err(err("camera.up", "must not be zero or parallel to the view direction"));
+    if forward.cross(c.up).length_squared()
+        <= 1e-12 * forward.length_squared() * c.up.length_squared()
+    {
+        return Err(err(
+            "camera.up",
+            "must not be zero or parallel to the view direction",
+        ));
     }
     match c.projection {
         Projection::Perspective { fov_y } => {
             finite("camera.fov_y", fov_y)?;
             if !(fov_y > 0.0 && fov_y < 180.0) {
-                return Err(err("camera.fov_y", format!("must be in (0, 180) degrees, got {fov_y}")));
+                return Err(err(
+                    "camera.fov_y",
+                    format!("must be in (0, 180) degrees, got {fov_y}"),
+                ));
             }
         }
         Projection::Orthographic { height } => {
@@ -110,7 +130,10 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
         non_negative3(&p("diffuse"), light.diffuse)?;
         non_negative3(&p("specular"), light.specular)?;
         match light.kind {
-            LightKind::Point { position, attenuation: abc } => {
+            LightKind::Point {
+                position,
+                attenuation: abc,
+            } => {
                 finite3(&p("position"), position)?;
                 attenuation(&p("attenuation"), abc)?;
             }
@@ -120,7 +143,13 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
                     return Err(err(p("direction"), "must not be zero"));
                 }
             }
-            LightKind::Spot { position, direction, cutoff, exponent, attenuation: abc } => {
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff,
+                exponent,
+                attenuation: abc,
+            } => {
                 finite3(&p("position"), position)?;
                 finite3(&p("direction"), direction)?;
                 if direction == Vec3::ZERO {
@@ -128,7 +157,10 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
                 }
                 finite(&p("cutoff"), cutoff)?;
                 if !(0.0..=90.0).contains(&cutoff) {
-                    return Err(err(p("cutoff"), format!("must be in 0..=90 degrees, got {cutoff}")));
+                    return Err(err(
+                        p("cutoff"),
+                        format!("must be in 0..=90 degrees, got {cutoff}"),
+                    ));
                 }
                 finite(&p("exponent"), exponent)?;
                 if exponent < 0.0 {
@@ -146,10 +178,18 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
         non_negative3(&p("material.diffuse_color"), m.diffuse_color)?;
         non_negative3(&p("material.specular_color"), m.specular_color)?;
         non_negative3(&p("material.emission"), m.emission)?;
-        for (name, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks), ("shininess", m.shininess)] {
+        for (name, v) in [
+            ("ka", m.ka),
+            ("kd", m.kd),
+            ("ks", m.ks),
+            ("shininess", m.shininess),
+        ] {
             finite(&p(&format!("material.{name}")), v)?;
             if v < 0.0 {
-                return Err(err(p(&format!("material.{name}")), format!("must be >= 0, got {v}")));
+                return Err(err(
+                    p(&format!("material.{name}")),
+                    format!("must be >= 0, got {v}"),
+                ));
             }
         }
         let t = &object.transform;
@@ -157,7 +197,10 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
         finite3(&p("rotate"), t.rotate)?;
         finite3(&p("translate"), t.translate)?;
         if t.scale.x * t.scale.y * t.scale.z == 0.0 {
-            return Err(err(p("scale"), format!("must not be zero on any axis, got {:?}", t.scale.to_array())));
+            return Err(err(
+                p("scale"),
+                format!("must not be zero on any axis, got {:?}", t.scale.to_array()),
+            ));
         }
     }
     Ok(())
@@ -177,13 +220,19 @@ mod tests {
     fn errors_name_the_field() {
         let mut s = Scene::default();
         s.render.width = 0;
-        assert_eq!(scene(&s).unwrap_err().to_string(), "render.width: must be in 1..=16384, got 0");
+        assert_eq!(
+            scene(&s).unwrap_err().to_string(),
+            "render.width: must be in 1..=16384, got 0"
+        );
         let mut s = Scene::default();
         s.camera.near = f32::NAN;
         assert_eq!(scene(&s).unwrap_err().path, "camera.near");
         let mut s = Scene::default();
         s.lights.push(Light {
-            kind: LightKind::Point { position: Vec3::ONE, attenuation: [0.0; 3] },
+            kind: LightKind::Point {
+                position: Vec3::ONE,
+                attenuation: [0.0; 3],
+            },
             diffuse: Vec3::ONE,
             specular: Vec3::ONE,
         });

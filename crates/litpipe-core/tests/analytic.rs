@@ -13,7 +13,12 @@ fn byte(i: f32) -> i32 {
 
 #[test]
 fn phong_shaded_sphere_matches_the_analytic_sphere_per_pixel() {
-    let mesh = Primitive::Sphere { radius: 1.0, segments: 256, rings: 128 }.mesh();
+    let mesh = Primitive::Sphere {
+        radius: 1.0,
+        segments: 256,
+        rings: 128,
+    }
+    .mesh();
     let material = Material {
         ambient_color: Vec3::new(1.0, 0.9, 0.8),
         diffuse_color: Vec3::new(0.9, 0.6, 0.3),
@@ -34,7 +39,13 @@ fn phong_shaded_sphere_matches_the_analytic_sphere_per_pixel() {
     let mut render = settings(256, 256, Shading::Phong);
     render.cull = Cull::Back;
     render.viewer = Viewer::Infinite;
-    let s = scene(render, ortho_camera(2.2), vec![object(mesh, material)], vec![light], ambient);
+    let s = scene(
+        render,
+        ortho_camera(2.2),
+        vec![object(mesh, material)],
+        vec![light],
+        ambient,
+    );
     let frame = common::render(&s, 2, Outputs::default());
 
     let mut checked = 0;
@@ -50,7 +61,11 @@ fn phong_shaded_sphere_matches_the_analytic_sphere_per_pixel() {
             let n = Vec3::new(x, y, (1.0 - r2).sqrt());
             let n_dot_l = n.dot(l).max(0.0);
             let r = 2.0 * n.dot(l) * n - l;
-            let spec = if n.dot(l) > 0.0 { r.dot(Vec3::Z).max(0.0).powf(20.0) } else { 0.0 };
+            let spec = if n.dot(l) > 0.0 {
+                r.dot(Vec3::Z).max(0.0).powf(20.0)
+            } else {
+                0.0
+            };
             let expected = 0.1 * material.ambient_color * ambient
                 + 0.7 * n_dot_l * material.diffuse_color
                 + 0.4 * spec * Vec3::ONE;
@@ -70,22 +85,48 @@ fn phong_shaded_sphere_matches_the_analytic_sphere_per_pixel() {
 fn plane_under_a_point_light_matches_f_att_and_n_dot_l() {
     // The plane z = 0 facing +Z, seen from the +Z axis by an orthographic camera.
     let mesh = Mesh::new(
-        vec![Vec3::new(-10.0, -10.0, 0.0), Vec3::new(10.0, -10.0, 0.0), Vec3::new(10.0, 10.0, 0.0), Vec3::new(-10.0, 10.0, 0.0)],
+        vec![
+            Vec3::new(-10.0, -10.0, 0.0),
+            Vec3::new(10.0, -10.0, 0.0),
+            Vec3::new(10.0, 10.0, 0.0),
+            Vec3::new(-10.0, 10.0, 0.0),
+        ],
         vec![[0, 1, 2], [0, 2, 3]],
     )
     .unwrap();
     let mesh = litpipe::normals::apply(mesh, litpipe::NormalMode::Average);
-    let material = Material { ka: 0.0, kd: 0.9, ks: 0.0, ..Material::from_color(Vec3::ONE) };
+    let material = Material {
+        ka: 0.0,
+        kd: 0.9,
+        ks: 0.0,
+        ..Material::from_color(Vec3::ONE)
+    };
     let light_pos = Vec3::new(0.3, -0.2, 1.5);
     let abc = [0.5, 0.3, 0.2];
     let light = Light {
-        kind: LightKind::Point { position: light_pos, attenuation: abc },
+        kind: LightKind::Point {
+            position: light_pos,
+            attenuation: abc,
+        },
         diffuse: Vec3::new(1.0, 0.8, 0.6),
         specular: Vec3::ZERO,
     };
     for shading in [Shading::Phong, Shading::Gouraud] {
-        let s = scene(settings(200, 160, shading), ortho_camera(4.0), vec![object(mesh.clone(), material)], vec![light], Vec3::ZERO);
-        let frame = common::render(&s, 2, Outputs { linear: true, ..Outputs::default() });
+        let s = scene(
+            settings(200, 160, shading),
+            ortho_camera(4.0),
+            vec![object(mesh.clone(), material)],
+            vec![light],
+            Vec3::ZERO,
+        );
+        let frame = common::render(
+            &s,
+            2,
+            Outputs {
+                linear: true,
+                ..Outputs::default()
+            },
+        );
         for (px, py) in [(100u32, 80u32), (10, 10), (150, 30), (60, 140), (199, 159)] {
             let x = (px as f32 + 0.5 - 100.0) * 4.0 / 160.0;
             let y = -(py as f32 + 0.5 - 80.0) * 4.0 / 160.0;
@@ -97,7 +138,10 @@ fn plane_under_a_point_light_matches_f_att_and_n_dot_l() {
             let got = frame.linear_pixel(px, py).unwrap();
             match shading {
                 // Phong evaluates the equation at the pixel: exact up to rounding.
-                Shading::Phong => assert!((got - expected).abs().max_element() < 1e-4, "({px}, {py}): {got} vs {expected}"),
+                Shading::Phong => assert!(
+                    (got - expected).abs().max_element() < 1e-4,
+                    "({px}, {py}): {got} vs {expected}"
+                ),
                 // Gouraud interpolates the four corner values: not the same function, and the
                 // difference is what slide 27 is about. Only the centre-independent sanity.
                 _ => assert!(got.min_element() >= 0.0),
@@ -111,7 +155,12 @@ fn plane_under_a_point_light_matches_f_att_and_n_dot_l() {
 fn tilted_plane_errors(interpolation: Interpolation) -> (f32, usize) {
     // Two large triangles on the plane y = -1, from z = -1.5 to z = -40.
     let mesh = Mesh::new(
-        vec![Vec3::new(-6.0, -1.0, -1.5), Vec3::new(6.0, -1.0, -1.5), Vec3::new(6.0, -1.0, -40.0), Vec3::new(-6.0, -1.0, -40.0)],
+        vec![
+            Vec3::new(-6.0, -1.0, -1.5),
+            Vec3::new(6.0, -1.0, -1.5),
+            Vec3::new(6.0, -1.0, -40.0),
+            Vec3::new(-6.0, -1.0, -40.0),
+        ],
         vec![[0, 1, 2], [0, 2, 3]],
     )
     .unwrap();
@@ -126,8 +175,24 @@ fn tilted_plane_errors(interpolation: Interpolation) -> (f32, usize) {
     let (w, h) = (160u32, 120u32);
     let mut render = settings(w, h, Shading::Phong);
     render.interpolation = interpolation;
-    let s = scene(render, camera, vec![object(litpipe::normals::apply(mesh, litpipe::NormalMode::Average), Material::default())], vec![], Vec3::splat(0.2));
-    let frame = common::render(&s, 2, Outputs { position: true, ..Outputs::default() });
+    let s = scene(
+        render,
+        camera,
+        vec![object(
+            litpipe::normals::apply(mesh, litpipe::NormalMode::Average),
+            Material::default(),
+        )],
+        vec![],
+        Vec3::splat(0.2),
+    );
+    let frame = common::render(
+        &s,
+        2,
+        Outputs {
+            position: true,
+            ..Outputs::default()
+        },
+    );
     let pos = frame.position.unwrap();
     let tan = (30f32).to_radians().tan();
     let aspect = w as f32 / h as f32;
@@ -164,5 +229,8 @@ fn perspective_interpolation_gives_the_analytic_surface_point() {
 fn screen_space_interpolation_measurably_does_not() {
     let (worst, n) = tilted_plane_errors(Interpolation::Screen);
     assert!(n > 3000);
-    assert!(worst > 0.2, "screen-space interpolation should be far off on a receding plane: {worst}");
+    assert!(
+        worst > 0.2,
+        "screen-space interpolation should be far off on a receding plane: {worst}"
+    );
 }

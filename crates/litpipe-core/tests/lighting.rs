@@ -37,16 +37,37 @@ fn directional(l: Vec3, diffuse: Vec3, specular: Vec3) -> EyeLight {
 
 #[test]
 fn ambient_is_ka_oa_ia_per_channel() {
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::new(0.5, 1.0, 2.0), &[], &MODEL, |_, _, _| {});
-    close(t.ambient, Vec3::new(0.2 * 1.0 * 0.5, 0.2 * 0.5 * 1.0, 0.2 * 0.25 * 2.0));
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::new(0.5, 1.0, 2.0),
+        &[],
+        &MODEL,
+        |_, _, _| {},
+    );
+    close(
+        t.ambient,
+        Vec3::new(0.2 * 1.0 * 0.5, 0.2 * 0.5 * 1.0, 0.2 * 0.25 * 2.0),
+    );
     assert_eq!(t.diffuse, Vec3::ZERO);
     assert_eq!(t.specular, Vec3::ZERO);
 }
 
 #[test]
 fn emission_adds_unlit() {
-    let m = Material { emission: Vec3::new(0.1, 0.2, 0.3), ..material() };
-    let i = illuminate(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &m, Vec3::ZERO, &[], &MODEL);
+    let m = Material {
+        emission: Vec3::new(0.1, 0.2, 0.3),
+        ..material()
+    };
+    let i = illuminate(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &m,
+        Vec3::ZERO,
+        &[],
+        &MODEL,
+    );
     close(i, Vec3::new(0.1, 0.2, 0.3));
 }
 
@@ -55,14 +76,33 @@ fn diffuse_is_kd_od_id_cos_theta() {
     // Light at 60 degrees from the normal: N . L = 0.5.
     let l = Vec3::new(3f32.sqrt() / 2.0, 0.0, 0.5);
     let light = directional(l, Vec3::new(1.0, 0.5, 2.0), Vec3::ZERO);
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::ZERO, &[light], &MODEL, |_, _, _| {});
-    close(t.diffuse, 0.6 * 0.5 * Vec3::new(0.5 * 1.0, 1.0 * 0.5, 0.5 * 2.0));
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &MODEL,
+        |_, _, _| {},
+    );
+    close(
+        t.diffuse,
+        0.6 * 0.5 * Vec3::new(0.5 * 1.0, 1.0 * 0.5, 0.5 * 2.0),
+    );
 }
 
 #[test]
 fn light_from_behind_gives_no_diffuse_and_no_specular() {
     let light = directional(Vec3::new(0.0, 0.3, -1.0), Vec3::ONE, Vec3::ONE);
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::ZERO, &[light], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &MODEL,
+        |_, _, _| {},
+    );
     assert_eq!(t.diffuse, Vec3::ZERO);
     assert_eq!(t.specular, Vec3::ZERO);
 }
@@ -73,18 +113,43 @@ fn phong_specular_is_ks_os_is_r_dot_v_to_the_n() {
     // L at 45 degrees in the xz plane: R = 2 N (N.L) - L = (-sqrt(1/2), 0, sqrt(1/2)).
     let s = 0.5f32.sqrt();
     let light = directional(Vec3::new(s, 0.0, s), Vec3::ZERO, Vec3::new(1.0, 2.0, 1.0));
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -2.0), Vec3::Z, &material(), Vec3::ZERO, &[light], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -2.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &MODEL,
+        |_, _, _| {},
+    );
     // R . V = sqrt(1/2); (R . V)^2 = 0.5.
-    close(t.specular, 0.4 * 0.5 * Vec3::new(1.0, 1.0, 0.5) * Vec3::new(1.0, 2.0, 1.0));
-    close(reflect(Vec3::Z, Vec3::new(s, 0.0, s)), Vec3::new(-s, 0.0, s));
+    close(
+        t.specular,
+        0.4 * 0.5 * Vec3::new(1.0, 1.0, 0.5) * Vec3::new(1.0, 2.0, 1.0),
+    );
+    close(
+        reflect(Vec3::Z, Vec3::new(s, 0.0, s)),
+        Vec3::new(-s, 0.0, s),
+    );
 }
 
 #[test]
 fn blinn_specular_is_n_dot_h_to_the_n() {
     let s = 0.5f32.sqrt();
     let light = directional(Vec3::new(s, 0.0, s), Vec3::ZERO, Vec3::ONE);
-    let model = LightingModel { specular: SpecularModel::Blinn, ..MODEL };
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -2.0), Vec3::Z, &material(), Vec3::ZERO, &[light], &model, |_, _, _| {});
+    let model = LightingModel {
+        specular: SpecularModel::Blinn,
+        ..MODEL
+    };
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -2.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &model,
+        |_, _, _| {},
+    );
     // H = normalize(L + V) is 22.5 degrees from N: (N . H)^2 = cos^2(22.5) = (1 + cos 45) / 2.
     let nh2 = (1.0 + s) / 2.0;
     close(t.specular, 0.4 * nh2 * Vec3::new(1.0, 1.0, 0.5));
@@ -96,11 +161,30 @@ fn infinite_viewer_uses_the_z_axis() {
     let p = Vec3::new(3.0, 0.0, -3.0);
     let s = 0.5f32.sqrt();
     let light = directional(Vec3::new(s, 0.0, s), Vec3::ZERO, Vec3::ONE);
-    let infinite = LightingModel { viewer: Viewer::Infinite, ..MODEL };
-    let t_inf = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[light], &infinite, |_, _, _| {});
+    let infinite = LightingModel {
+        viewer: Viewer::Infinite,
+        ..MODEL
+    };
+    let t_inf = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &infinite,
+        |_, _, _| {},
+    );
     close(t_inf.specular, 0.4 * 0.5 * Vec3::new(1.0, 1.0, 0.5));
     // Local: V = (-s, 0, s) = R exactly, so (R . V)^2 = 1.
-    let t_loc = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[light], &MODEL, |_, _, _| {});
+    let t_loc = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &MODEL,
+        |_, _, _| {},
+    );
     close(t_loc.specular, 0.4 * Vec3::new(1.0, 1.0, 0.5));
 }
 
@@ -108,20 +192,42 @@ fn infinite_viewer_uses_the_z_axis() {
 fn point_light_is_attenuated_by_a_plus_bd_plus_cd2() {
     // Light 2 units straight above the point: d = 2, N . L = 1.
     let light = EyeLight {
-        geometry: EyeGeometry::Point { position: Vec3::new(0.0, 0.0, 0.0), attenuation: [1.0, 0.5, 0.25] },
+        geometry: EyeGeometry::Point {
+            position: Vec3::new(0.0, 0.0, 0.0),
+            attenuation: [1.0, 0.5, 0.25],
+        },
         diffuse: Vec3::ONE,
         specular: Vec3::ONE,
     };
     let p = Vec3::new(0.0, 0.0, -2.0);
     let f_att = 1.0 / (1.0 + 0.5 * 2.0 + 0.25 * 4.0);
     assert!((attenuation([1.0, 0.5, 0.25], 2.0) - f_att).abs() < 1e-7);
-    let t = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[light], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &MODEL,
+        |_, _, _| {},
+    );
     close(t.diffuse, f_att * 0.6 * Vec3::new(0.5, 1.0, 0.5));
     // L = V = N, so R . V = 1: the specular is ks Os Is f_att.
     close(t.specular, f_att * 0.4 * Vec3::new(1.0, 1.0, 0.5));
     // The lecture's literal form: f_att on the diffuse term only.
-    let literal = LightingModel { attenuate_specular: false, ..MODEL };
-    let t = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[light], &literal, |_, _, _| {});
+    let literal = LightingModel {
+        attenuate_specular: false,
+        ..MODEL
+    };
+    let t = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[light],
+        &literal,
+        |_, _, _| {},
+    );
     close(t.diffuse, f_att * 0.6 * Vec3::new(0.5, 1.0, 0.5));
     close(t.specular, 0.4 * Vec3::new(1.0, 1.0, 0.5));
 }
@@ -141,29 +247,81 @@ fn spot_light_cone_and_exponent() {
     };
     let p = Vec3::new(0.0, 0.0, -2.0);
     // On the axis: spot = 1.
-    let t = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[spot(-Vec3::Z)], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[spot(-Vec3::Z)],
+        &MODEL,
+        |_, _, _| {},
+    );
     close(t.diffuse, 0.6 * Vec3::new(0.5, 1.0, 0.5));
     // 20 degrees off the axis: inside the cone, spot = cos(20)^4.
     let a = 20f32.to_radians();
     let axis = Vec3::new(a.sin(), 0.0, -a.cos());
-    let t = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[spot(axis)], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[spot(axis)],
+        &MODEL,
+        |_, _, _| {},
+    );
     close(t.diffuse, a.cos().powi(4) * 0.6 * Vec3::new(0.5, 1.0, 0.5));
     // 40 degrees off: outside, nothing.
     let a = 40f32.to_radians();
     let axis = Vec3::new(a.sin(), 0.0, -a.cos());
-    let t = illuminate_with(p, Vec3::Z, &material(), Vec3::ZERO, &[spot(axis)], &MODEL, |_, _, _| {});
+    let t = illuminate_with(
+        p,
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[spot(axis)],
+        &MODEL,
+        |_, _, _| {},
+    );
     assert_eq!(t.diffuse, Vec3::ZERO);
 }
 
 #[test]
 fn lights_add_up_and_per_light_terms_sum_to_the_total() {
     let a = directional(Vec3::Z, Vec3::new(0.2, 0.0, 0.0), Vec3::ZERO);
-    let b = directional(Vec3::new(1.0, 0.0, 1.0), Vec3::new(0.0, 0.3, 0.0), Vec3::ONE);
+    let b = directional(
+        Vec3::new(1.0, 0.0, 1.0),
+        Vec3::new(0.0, 0.3, 0.0),
+        Vec3::ONE,
+    );
     let mut parts = Vec3::ZERO;
-    let t = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::splat(0.1), &[a, b], &MODEL, |_, d, s| parts += d + s);
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::splat(0.1),
+        &[a, b],
+        &MODEL,
+        |_, d, s| parts += d + s,
+    );
     close(parts, t.diffuse + t.specular);
-    let only_a = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::ZERO, &[a], &MODEL, |_, _, _| {});
-    let only_b = illuminate_with(Vec3::new(0.0, 0.0, -1.0), Vec3::Z, &material(), Vec3::ZERO, &[b], &MODEL, |_, _, _| {});
+    let only_a = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[a],
+        &MODEL,
+        |_, _, _| {},
+    );
+    let only_b = illuminate_with(
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::Z,
+        &material(),
+        Vec3::ZERO,
+        &[b],
+        &MODEL,
+        |_, _, _| {},
+    );
     close(t.diffuse, only_a.diffuse + only_b.diffuse);
 }
 
@@ -171,7 +329,10 @@ fn lights_add_up_and_per_light_terms_sum_to_the_total() {
 fn world_lights_move_into_eye_space() {
     let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0));
     let light = Light {
-        kind: LightKind::Point { position: Vec3::new(1.0, 2.0, 3.0), attenuation: [1.0, 0.0, 0.0] },
+        kind: LightKind::Point {
+            position: Vec3::new(1.0, 2.0, 3.0),
+            attenuation: [1.0, 0.0, 0.0],
+        },
         diffuse: Vec3::ONE,
         specular: Vec3::ONE,
     };
@@ -179,7 +340,12 @@ fn world_lights_move_into_eye_space() {
         EyeGeometry::Point { position, .. } => close(position, Vec3::new(1.0, 2.0, -2.0)),
         other => panic!("{other:?}"),
     }
-    let sun = Light { kind: LightKind::Directional { direction: Vec3::new(0.0, -2.0, 0.0) }, ..light };
+    let sun = Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(0.0, -2.0, 0.0),
+        },
+        ..light
+    };
     match EyeLight::from_world(&sun, &view).geometry {
         EyeGeometry::Directional { l } => close(l, Vec3::Y),
         other => panic!("{other:?}"),

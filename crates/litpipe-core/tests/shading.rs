@@ -8,15 +8,40 @@ use litpipe::scene::*;
 use litpipe::{Mesh, Outputs};
 
 fn shiny() -> Material {
-    Material { ka: 0.1, kd: 0.4, ks: 0.9, shininess: 80.0, ..Material::from_color(Vec3::new(0.2, 0.4, 0.9)) }
+    Material {
+        ka: 0.1,
+        kd: 0.4,
+        ks: 0.9,
+        shininess: 80.0,
+        ..Material::from_color(Vec3::new(0.2, 0.4, 0.9))
+    }
 }
 
 fn render_mesh(mesh: &Mesh, shading: Shading, light_dir: Vec3) -> Vec<f32> {
-    let light = Light { kind: LightKind::Directional { direction: light_dir }, diffuse: Vec3::ONE, specular: Vec3::ONE };
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: light_dir,
+        },
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+    };
     let mut r = settings(200, 200, shading);
     r.cull = Cull::Back;
-    let s = scene(r, ortho_camera(2.4), vec![object(mesh.clone(), shiny())], vec![light], Vec3::splat(0.2));
-    let f = common::render(&s, 2, Outputs { linear: true, ..Outputs::default() });
+    let s = scene(
+        r,
+        ortho_camera(2.4),
+        vec![object(mesh.clone(), shiny())],
+        vec![light],
+        Vec3::splat(0.2),
+    );
+    let f = common::render(
+        &s,
+        2,
+        Outputs {
+            linear: true,
+            ..Outputs::default()
+        },
+    );
     // Luminance-free measure: the blue channel, unclamped.
     f.linear.unwrap().chunks_exact(3).map(|c| c[2]).collect()
 }
@@ -25,7 +50,14 @@ fn render_mesh(mesh: &Mesh, shading: Shading, light_dir: Vec3) -> Vec<f32> {
 fn gouraud_misses_a_highlight_inside_a_triangle_that_phong_shows() {
     // A coarse icosphere; light and viewer arranged so the mirror direction hits the middle of
     // a face, far from every vertex (slide 29, right).
-    let mesh = litpipe::normals::apply(Primitive::Icosphere { radius: 1.0, subdivisions: 0 }.mesh(), litpipe::NormalMode::Average);
+    let mesh = litpipe::normals::apply(
+        Primitive::Icosphere {
+            radius: 1.0,
+            subdivisions: 0,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
     // Find the face whose centroid normal is closest to +Z (the view direction).
     let (best, _) = (0..mesh.triangles().len())
         .map(|t| {
@@ -45,7 +77,12 @@ fn gouraud_misses_a_highlight_inside_a_triangle_that_phong_shows() {
     // Phong reaches the full highlight (ks = 0.9 on top of the diffuse); Gouraud's vertices
     // all see (R . V)^80 close to 0, so its maximum stays far below.
     assert!(max(&phong) > 1.2, "phong max {}", max(&phong));
-    assert!(max(&gouraud) < max(&phong) - 0.6, "gouraud max {} vs phong {}", max(&gouraud), max(&phong));
+    assert!(
+        max(&gouraud) < max(&phong) - 0.6,
+        "gouraud max {} vs phong {}",
+        max(&gouraud),
+        max(&phong)
+    );
     // Flat shading evaluates at the centroid with the face normal: that face gets the full
     // highlight over its whole area.
     assert!(max(&flat) > 1.2);
@@ -55,7 +92,14 @@ fn gouraud_misses_a_highlight_inside_a_triangle_that_phong_shows() {
 fn gouraud_spreads_a_highlight_at_a_vertex_over_its_triangles() {
     // Highlight exactly at a vertex: Gouraud interpolates that vertex's bright value across
     // every adjacent triangle, Phong keeps it small (slide 29, left).
-    let mesh = litpipe::normals::apply(Primitive::Icosphere { radius: 1.0, subdivisions: 1 }.mesh(), litpipe::NormalMode::Average);
+    let mesh = litpipe::normals::apply(
+        Primitive::Icosphere {
+            radius: 1.0,
+            subdivisions: 1,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
     let (v, _) = mesh
         .normals()
         .iter()
@@ -67,8 +111,17 @@ fn gouraud_spreads_a_highlight_at_a_vertex_over_its_triangles() {
     let phong = render_mesh(&mesh, Shading::Phong, -l);
     let gouraud = render_mesh(&mesh, Shading::Gouraud, -l);
     let bright = |img: &[f32]| img.iter().filter(|&&b| b > 0.9).count();
-    assert!(bright(&phong) > 20, "phong has a highlight: {}", bright(&phong));
-    assert!(bright(&gouraud) > 3 * bright(&phong), "gouraud spreads it: {} vs {}", bright(&gouraud), bright(&phong));
+    assert!(
+        bright(&phong) > 20,
+        "phong has a highlight: {}",
+        bright(&phong)
+    );
+    assert!(
+        bright(&gouraud) > 3 * bright(&phong),
+        "gouraud spreads it: {} vs {}",
+        bright(&gouraud),
+        bright(&phong)
+    );
 }
 
 #[test]
@@ -76,17 +129,34 @@ fn gouraud_equals_phong_when_all_normals_agree() {
     // A flat square with equal vertex normals under a directional light and infinite viewer:
     // the equation is the same at every point, so all three modes give the same image.
     let mesh = Mesh::with_normals(
-        vec![Vec3::new(-0.8, -0.8, 0.0), Vec3::new(0.8, -0.8, 0.0), Vec3::new(0.8, 0.8, 0.0), Vec3::new(-0.8, 0.8, 0.0)],
+        vec![
+            Vec3::new(-0.8, -0.8, 0.0),
+            Vec3::new(0.8, -0.8, 0.0),
+            Vec3::new(0.8, 0.8, 0.0),
+            Vec3::new(-0.8, 0.8, 0.0),
+        ],
         vec![Vec3::Z; 4],
         vec![[0, 1, 2], [0, 2, 3]],
     )
     .unwrap();
-    let light = Light { kind: LightKind::Directional { direction: Vec3::new(-0.3, -0.2, -1.0) }, diffuse: Vec3::ONE, specular: Vec3::ONE };
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(-0.3, -0.2, -1.0),
+        },
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+    };
     let mut images = Vec::new();
     for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
         let mut r = settings(64, 64, shading);
         r.viewer = Viewer::Infinite;
-        let s = scene(r, ortho_camera(2.0), vec![object(mesh.clone(), shiny())], vec![light], Vec3::splat(0.2));
+        let s = scene(
+            r,
+            ortho_camera(2.0),
+            vec![object(mesh.clone(), shiny())],
+            vec![light],
+            Vec3::splat(0.2),
+        );
         images.push(common::render(&s, 1, Outputs::default()).color);
     }
     assert_eq!(images[0], images[1]);
@@ -95,7 +165,15 @@ fn gouraud_equals_phong_when_all_normals_agree() {
 
 #[test]
 fn flat_shading_is_constant_per_triangle_and_gouraud_is_continuous_across_edges() {
-    let mesh = litpipe::normals::apply(Primitive::Sphere { radius: 1.0, segments: 12, rings: 6 }.mesh(), litpipe::NormalMode::Average);
+    let mesh = litpipe::normals::apply(
+        Primitive::Sphere {
+            radius: 1.0,
+            segments: 12,
+            rings: 6,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
     let l = Vec3::new(-0.4, -0.5, -1.0);
     let flat = render_mesh(&mesh, Shading::Flat, l);
     let gouraud = render_mesh(&mesh, Shading::Gouraud, l);
@@ -112,40 +190,91 @@ fn flat_shading_is_constant_per_triangle_and_gouraud_is_continuous_across_edges(
         }
         worst
     };
-    assert!(jump(&flat) > 4.0 * jump(&gouraud), "flat {} gouraud {}", jump(&flat), jump(&gouraud));
+    assert!(
+        jump(&flat) > 4.0 * jump(&gouraud),
+        "flat {} gouraud {}",
+        jump(&flat),
+        jump(&gouraud)
+    );
 }
 
 #[test]
 fn two_sided_lighting_lights_back_faces_with_the_flipped_normal() {
     // A square facing away from the camera (clockwise as seen), lit from the camera side.
     let mesh = Mesh::with_normals(
-        vec![Vec3::new(-0.8, -0.8, 0.0), Vec3::new(0.8, 0.8, 0.0), Vec3::new(0.8, -0.8, 0.0)],
+        vec![
+            Vec3::new(-0.8, -0.8, 0.0),
+            Vec3::new(0.8, 0.8, 0.0),
+            Vec3::new(0.8, -0.8, 0.0),
+        ],
         vec![-Vec3::Z; 3],
         vec![[0, 1, 2]],
     )
     .unwrap();
-    let light = Light { kind: LightKind::Directional { direction: -Vec3::Z }, diffuse: Vec3::ONE, specular: Vec3::ZERO };
-    let m = Material { ka: 0.0, kd: 1.0, ks: 0.0, ..Material::from_color(Vec3::ONE) };
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: -Vec3::Z,
+        },
+        diffuse: Vec3::ONE,
+        specular: Vec3::ZERO,
+    };
+    let m = Material {
+        ka: 0.0,
+        kd: 1.0,
+        ks: 0.0,
+        ..Material::from_color(Vec3::ONE)
+    };
     let shade = |two_sided: bool, shading: Shading| {
         let mut r = settings(32, 32, shading);
         r.two_sided = two_sided;
-        let s = scene(r, ortho_camera(2.0), vec![object(mesh.clone(), m)], vec![light], Vec3::ZERO);
+        let s = scene(
+            r,
+            ortho_camera(2.0),
+            vec![object(mesh.clone(), m)],
+            vec![light],
+            Vec3::ZERO,
+        );
         common::render(&s, 1, Outputs::default()).pixel(20, 20)
     };
     for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
-        assert_eq!(shade(false, shading), [0, 0, 0], "{shading:?}: one-sided, the normal faces away");
-        assert_eq!(shade(true, shading), [255, 255, 255], "{shading:?}: two-sided, lit with -N");
+        assert_eq!(
+            shade(false, shading),
+            [0, 0, 0],
+            "{shading:?}: one-sided, the normal faces away"
+        );
+        assert_eq!(
+            shade(true, shading),
+            [255, 255, 255],
+            "{shading:?}: two-sided, lit with -N"
+        );
     }
 }
 
 #[test]
 fn culling_modes_select_faces() {
-    let ccw = Mesh::new(vec![Vec3::new(-0.8, -0.8, 0.0), Vec3::new(0.8, -0.8, 0.0), Vec3::new(0.0, 0.8, 0.0)], vec![[0, 1, 2]]).unwrap();
+    let ccw = Mesh::new(
+        vec![
+            Vec3::new(-0.8, -0.8, 0.0),
+            Vec3::new(0.8, -0.8, 0.0),
+            Vec3::new(0.0, 0.8, 0.0),
+        ],
+        vec![[0, 1, 2]],
+    )
+    .unwrap();
     let cw = Mesh::new(ccw.positions().to_vec(), vec![[0, 2, 1]]).unwrap();
     let covered = |mesh: &Mesh, cull: Cull| {
         let mut r = settings(32, 32, Shading::Flat);
         r.cull = cull;
-        let s = scene(r, ortho_camera(2.0), vec![object(litpipe::normals::apply(mesh.clone(), litpipe::NormalMode::Average), emissive(Vec3::ONE))], vec![], Vec3::ZERO);
+        let s = scene(
+            r,
+            ortho_camera(2.0),
+            vec![object(
+                litpipe::normals::apply(mesh.clone(), litpipe::NormalMode::Average),
+                emissive(Vec3::ONE),
+            )],
+            vec![],
+            Vec3::ZERO,
+        );
         common::render(&s, 1, Outputs::default()).pixel(16, 16) != [0, 0, 0]
     };
     assert!(covered(&ccw, Cull::Back) && !covered(&cw, Cull::Back));
@@ -155,11 +284,36 @@ fn culling_modes_select_faces() {
 
 #[test]
 fn images_are_identical_for_every_thread_count() {
-    let mesh = litpipe::normals::apply(Primitive::Sphere { radius: 1.0, segments: 64, rings: 32 }.mesh(), litpipe::NormalMode::Average);
-    let light = Light { kind: LightKind::Point { position: Vec3::new(2.0, 2.0, 3.0), attenuation: [1.0, 0.1, 0.0] }, diffuse: Vec3::ONE, specular: Vec3::ONE };
+    let mesh = litpipe::normals::apply(
+        Primitive::Sphere {
+            radius: 1.0,
+            segments: 64,
+            rings: 32,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
+    let light = Light {
+        kind: LightKind::Point {
+            position: Vec3::new(2.0, 2.0, 3.0),
+            attenuation: [1.0, 0.1, 0.0],
+        },
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+    };
     for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
-        let s = scene(settings(333, 211, shading), ortho_camera(2.2), vec![object(mesh.clone(), shiny())], vec![light], Vec3::splat(0.2));
-        let outputs = Outputs { linear: true, depth: true, ..Outputs::default() };
+        let s = scene(
+            settings(333, 211, shading),
+            ortho_camera(2.2),
+            vec![object(mesh.clone(), shiny())],
+            vec![light],
+            Vec3::splat(0.2),
+        );
+        let outputs = Outputs {
+            linear: true,
+            depth: true,
+            ..Outputs::default()
+        };
         let one = common::render(&s, 1, outputs);
         for threads in [2, 3, 7] {
             let other = common::render(&s, threads, outputs);

@@ -5,15 +5,17 @@
 
 mod common;
 use common::*;
+use litpipe::Mesh;
 use litpipe::glam::Vec3;
 use litpipe::scene::{Camera, Projection};
-use litpipe::Mesh;
 
 /// A fan of `n` triangles around `centre` with vertices at random angles on a circle.
 fn fan(rng: &mut Rng, centre: Vec3, radius: f32, n: usize, z: impl Fn(Vec3) -> f32) -> Mesh {
     // Random angles, redrawn until no gap reaches half a turn (a fan triangle must be convex).
     let angles = loop {
-        let mut a: Vec<f32> = (0..n.max(3)).map(|_| rng.range(0.0, std::f32::consts::TAU)).collect();
+        let mut a: Vec<f32> = (0..n.max(3))
+            .map(|_| rng.range(0.0, std::f32::consts::TAU))
+            .collect();
         a.sort_by(f32::total_cmp);
         a.dedup();
         let wrap = a[0] + std::f32::consts::TAU - a[a.len() - 1];
@@ -67,8 +69,17 @@ fn grid(rng: &mut Rng, nx: usize, ny: usize, hx: f32, hy: f32) -> Mesh {
 }
 
 fn assert_all(counts: &[u32], expected: u32, what: &str) {
-    let wrong: Vec<(usize, u32)> = counts.iter().copied().enumerate().filter(|&(_, c)| c != expected).take(5).collect();
-    assert!(wrong.is_empty(), "{what}: pixels (index, count) not covered exactly {expected} times: {wrong:?}");
+    let wrong: Vec<(usize, u32)> = counts
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|&(_, c)| c != expected)
+        .take(5)
+        .collect();
+    assert!(
+        wrong.is_empty(),
+        "{what}: pixels (index, count) not covered exactly {expected} times: {wrong:?}"
+    );
 }
 
 #[test]
@@ -113,7 +124,8 @@ fn fans_crossing_the_near_plane_cover_the_ground_once() {
     let mut rng = Rng(4);
     for case in 0..6 {
         let n = 4 + case * 9;
-        let flat = fan(&mut rng, Vec3::new(rng.range(-2.0, 2.0), rng.range(-12.0, -4.0), 0.0), 60.0, n, |_| 0.0);
+        let centre = Vec3::new(rng.range(-2.0, 2.0), rng.range(-12.0, -4.0), 0.0);
+        let flat = fan(&mut rng, centre, 60.0, n, |_| 0.0);
         // Map the fan's (x, y, 0) to the ground (x, -1, y).
         let (p, _, t) = flat.into_parts();
         let ground: Vec<Vec3> = p.iter().map(|q| Vec3::new(q.x, -1.0, q.y)).collect();
@@ -128,7 +140,10 @@ fn fans_crossing_the_near_plane_cover_the_ground_once() {
         };
         let (w, h) = (160, 120);
         let counts = coverage(mesh, camera, w, h);
-        assert!(counts.iter().all(|&c| c <= 1), "case {case}: a pixel was drawn twice");
+        assert!(
+            counts.iter().all(|&c| c <= 1),
+            "case {case}: a pixel was drawn twice"
+        );
         // The bottom third of the image is well below the horizon and inside the fan.
         let bottom = &counts[(w * h * 2 / 3) as usize..];
         assert_all(bottom, 1, &format!("near-plane fan case {case}"));
@@ -140,7 +155,9 @@ fn random_triangle_soup_never_double_counts_a_shared_edge() {
     // Random quads split along their diagonal: the two halves must cover the quad exactly.
     let mut rng = Rng(5);
     for case in 0..40 {
-        let pts: Vec<Vec3> = (0..4).map(|_| Vec3::new(rng.range(-1.2, 1.2), rng.range(-0.9, 0.9), 0.0)).collect();
+        let pts: Vec<Vec3> = (0..4)
+            .map(|_| Vec3::new(rng.range(-1.2, 1.2), rng.range(-0.9, 0.9), 0.0))
+            .collect();
         // Use the convex hull order if the four points form a convex quad; skip otherwise.
         let centre = pts.iter().copied().sum::<Vec3>() / 4.0;
         let mut order: Vec<usize> = (0..4).collect();
@@ -164,6 +181,9 @@ fn random_triangle_soup_never_double_counts_a_shared_edge() {
         let a = coverage(whole, ortho_camera(2.0), 97, 71);
         let b = coverage(other, ortho_camera(2.0), 97, 71);
         assert!(a.iter().all(|&c| c <= 1), "case {case}: double hit");
-        assert_eq!(a, b, "case {case}: both diagonals must cover the same pixels");
+        assert_eq!(
+            a, b,
+            "case {case}: both diagonals must cover the same pixels"
+        );
     }
 }

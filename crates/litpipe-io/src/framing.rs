@@ -1,8 +1,8 @@
 //! Automatic framing: a scene that shows any mesh, with a default material and lights.
 
+use litpipe::Mesh;
 use litpipe::glam::Vec3;
 use litpipe::scene::*;
-use litpipe::Mesh;
 use std::sync::Arc;
 
 /// A scene that frames `mesh`: a camera looking at its bounding sphere from the front, above
@@ -32,22 +32,27 @@ pub fn frame_mesh(mesh: Arc<Mesh>, render: RenderSettings) -> Scene {
         near: (distance - radius * 1.5).max(distance * 1e-3),
         far: distance + radius * 1.5,
     };
+    // The key light comes from above the camera and a little to its left; the fill from the
+    // right. Both are fixed relative to the view direction, so every mesh is lit the same way.
+    let right = direction.cross(Vec3::Y).normalize();
+    let towards_key = (direction + 0.9 * Vec3::Y - 0.4 * right).normalize();
+    let towards_fill = (0.3 * direction + right - 0.1 * Vec3::Y).normalize();
     let key = Light {
         kind: LightKind::Directional {
-            direction: Vec3::new(-0.5, -0.8, -0.6),
+            direction: -towards_key,
         },
         diffuse: Vec3::splat(0.9),
         specular: Vec3::splat(0.9),
     };
     let fill = Light {
         kind: LightKind::Directional {
-            direction: Vec3::new(0.8, -0.1, -0.3),
+            direction: -towards_fill,
         },
         diffuse: Vec3::new(0.25, 0.27, 0.32),
         specular: Vec3::ZERO,
     };
     let material = Material {
-        ka: 0.25,
+        ka: 0.3,
         kd: 0.75,
         ks: 0.35,
         shininess: 40.0,
@@ -56,7 +61,7 @@ pub fn frame_mesh(mesh: Arc<Mesh>, render: RenderSettings) -> Scene {
     Scene {
         render,
         camera,
-        ambient: Vec3::splat(0.2),
+        ambient: Vec3::splat(0.35),
         lights: vec![key, fill],
         objects: vec![Object {
             mesh,

@@ -59,7 +59,9 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(),
 /// Reads an 8-bit RGB or RGBA PNG into `(width, height, rgb)`.
 pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LoadError> {
     let file = std::fs::File::open(path).map_err(|e| LoadError::io(path, &e))?;
-    let bad = |e: png::DecodingError| LoadError::new(path, ErrorKind::Invalid, format!("not a readable PNG: {e}"));
+    let bad = |e: png::DecodingError| {
+        LoadError::new(path, ErrorKind::Invalid, format!("not a readable PNG: {e}"))
+    };
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder.read_info().map_err(bad)?;
@@ -68,11 +70,21 @@ pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LoadError> {
     let data = &buf[..info.buffer_size()];
     let rgb = match info.color_type {
         png::ColorType::Rgb => data.to_vec(),
-        png::ColorType::Rgba => data.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+        png::ColorType::Rgba => data
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect(),
         png::ColorType::Grayscale => data.iter().flat_map(|&g| [g, g, g]).collect(),
-        png::ColorType::GrayscaleAlpha => data.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0]]).collect(),
+        png::ColorType::GrayscaleAlpha => data
+            .chunks_exact(2)
+            .flat_map(|p| [p[0], p[0], p[0]])
+            .collect(),
         png::ColorType::Indexed => {
-            return Err(LoadError::new(path, ErrorKind::Invalid, "indexed PNGs are not supported"));
+            return Err(LoadError::new(
+                path,
+                ErrorKind::Invalid,
+                "indexed PNGs are not supported",
+            ));
         }
     };
     Ok((info.width, info.height, rgb))

@@ -31,7 +31,10 @@ pub fn default_scene() -> litpipe::Scene {
 
 /// Reads a scene or a mesh: a `.toml` file is a scene, anything else a mesh framed
 /// automatically with `render` as its settings.
-pub fn load_scene_or_mesh(path: &Path, render: litpipe::RenderSettings) -> Result<litpipe::Scene, LoadError> {
+pub fn load_scene_or_mesh(
+    path: &Path,
+    render: litpipe::RenderSettings,
+) -> Result<litpipe::Scene, LoadError> {
     let is_toml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));

@@ -2,8 +2,8 @@
 //! when every face has them, and all groups and objects are merged into one mesh.
 
 use crate::error::{ErrorKind, LoadError};
-use litpipe::glam::Vec3;
 use litpipe::Mesh;
+use litpipe::glam::Vec3;
 use std::path::Path;
 
 /// Reads the mesh file at `path` (by its extension; `.obj` for now).
@@ -52,14 +52,30 @@ pub fn parse_obj(path: &Path, text: &str) -> Result<Mesh, LoadError> {
     for model in &models {
         let m = &model.mesh;
         let base = positions.len() as u32;
-        positions.extend(m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
+        positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
         if all_have_normals {
-            normals.extend(m.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])));
+            normals.extend(
+                m.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::new(n[0], n[1], n[2])),
+            );
         }
-        triangles.extend(m.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        triangles.extend(
+            m.indices
+                .chunks_exact(3)
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
     }
     if triangles.is_empty() {
-        return Err(LoadError::new(path, ErrorKind::Invalid, "the OBJ file has no faces"));
+        return Err(LoadError::new(
+            path,
+            ErrorKind::Invalid,
+            "the OBJ file has no faces",
+        ));
     }
     if !all_have_normals {
         normals.clear();
@@ -94,11 +110,17 @@ fn check_obj_indices(path: &Path, text: &str) -> Result<(), LoadError> {
                             1 => (n_vt, "texture coordinate"),
                             _ => (n_vn, "normal"),
                         };
-                        let bad = |msg: String| LoadError::at(path, text, Some(word_offset), ErrorKind::Invalid, msg);
+                        let bad = |msg: String| {
+                            LoadError::at(path, text, Some(word_offset), ErrorKind::Invalid, msg)
+                        };
                         let index: i64 = part
                             .parse()
                             .map_err(|_| bad(format!("face index \"{part}\" is not an integer")))?;
-                        let ok = if index > 0 { index <= count } else { index < 0 && -index <= count };
+                        let ok = if index > 0 {
+                            index <= count
+                        } else {
+                            index < 0 && -index <= count
+                        };
                         if !ok {
                             return Err(bad(format!(
                                 "face refers to {what} {index}, but only {count} are defined before this line"

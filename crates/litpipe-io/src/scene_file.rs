@@ -7,18 +7,18 @@
 
 use crate::error::{ErrorKind, LoadError};
 use crate::mesh_file;
+use litpipe::Mesh;
 use litpipe::glam::Vec3;
 use litpipe::normals::{self, NormalMode};
 use litpipe::primitives::Primitive;
 use litpipe::scene::*;
-use litpipe::Mesh;
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use toml::de::DeValue;
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 // ---------------------------------------------------------------------------------------------
 // The file's shape, as serde reads it.
@@ -173,12 +173,6 @@ struct RawObject {
 // ---------------------------------------------------------------------------------------------
 // Reading.
 
-/// A scene read from a file, with what is needed to point at its parts later.
-pub struct LoadedScene {
-    /// The scene.
-    pub scene: Scene,
-}
-
 /// Reads and checks the scene file at `path`.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
     let source = std::fs::read_to_string(path).map_err(|e| LoadError::io(path, &e))?;
@@ -190,14 +184,14 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
 /// are relative to.
 pub fn parse(source: &str, file: &Path, base: &Path) -> Result<Scene, LoadError> {
     let raw: RawScene = toml::from_str(source).map_err(|e| toml_error(file, source, &e))?;
-    let doc = DeValue::parse(source).ok();
+    let doc = DeTable::parse(source).ok();
     let cx = Cx {
         file,
         source,
         doc: doc.as_ref(),
     };
     let scene = resolve(raw, &cx, base)?;
-    litpipe::validate::scene(&scene).map_err(|e| cx.at_path(&e.path, &scene_path_message(&e, &scene, source)))?;
+    litpipe::validate::scene(&scene).map_err(|e| cx.at_path(&e.path, &e.message))?;
     Ok(scene)
 }
 
@@ -205,46 +199,59 @@ pub fn parse(source: &str, file: &Path, base: &Path) -> Result<Scene, LoadError>
 struct Cx<'a> {
     file: &'a Path,
     source: &'a str,
-    doc: Option<&'a Spanned<DeValue<'a>>>,
+    doc: Option<&'a Spanned<DeTable<'a>>>,
 }
 
 impl Cx<'_> {
     fn at_span(&self, span: Range<usize>, message: impl Into<String>) -> LoadError {
-        LoadError::at(self.file, self.source, Some(span.start), ErrorKind::Invalid, message)
+        LoadError::at(
+            self.file,
+            self.source,
+            Some(span.start),
+            ErrorKind::Invalid,
+            message,
+        )
     }
 
     /// An error at the value named by `path` (`render.width`, `lights[1].cutoff`), or at the
     /// nearest enclosing value that exists in the file.
     fn at_path(&self, path: &str, message: &str) -> LoadError {
         let offset = self.doc.and_then(|d| locate(d, path)).map(|r| r.start);
-        LoadError::at(self.file, self.source, offset, ErrorKind::Invalid, format!("{path}: {message}"))
+        LoadError::at(
+            self.file,
+            self.source,
+            offset,
+            ErrorKind::Invalid,
+            format!("{path}: {message}"),
+        )
     }
 }
 
 /// The span of the value at `path`, or of the deepest part of the path that is present.
-fn locate(doc: &Spanned<DeValue<'_>>, path: &str) -> Option<Range<usize>> {
-    let mut node = doc;
+fn locate(doc: &Spanned<DeTable<'_>>, path: &str) -> Option<Range<usize>> {
+    let mut node: Option<&Spanned<DeValue<'_>>> = None;
     let mut best = None;
     for part in path.split('.') {
         let (key, index) = match part.split_once('[') {
             Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
             None => (part, None),
         };
-        let Some(next) = node.get_ref().get(key) else { break };
-        node = next;
-        best = Some(node.span());
+        let next = match node {
+            None => doc.get_ref().get(key),
+            Some(n) => n.get_ref().get(key),
+        };
+        let Some(mut node_now) = next else { break };
+        best = Some(node_now.span());
         if let Some(i) = index {
-            let Some(next) = node.get_ref().get(i) else { break };
-            node = next;
-            best = Some(node.span());
+            let Some(next) = node_now.get_ref().get(i) else {
+                break;
+            };
+            node_now = next;
+            best = Some(node_now.span());
         }
+        node = Some(node_now);
     }
     best
-}
-
-/// The message for a core validation error, with material paths turned into the file's names.
-fn scene_path_message(e: &litpipe::validate::SceneError, _scene: &Scene, _source: &str) -> String {
-    e.message.clone()
 }
 
 /// Turns a TOML or serde error into one line with a position, and suggests the nearest key
@@ -257,7 +264,10 @@ fn toml_error(file: &Path, source: &str, e: &toml::de::Error) -> LoadError {
         ErrorKind::Invalid
     };
     let message = suggest(&message).unwrap_or(message);
-    let message = message.replace("data did not match any variant of untagged enum RawScale", "scale must be a number or an array of three numbers");
+    let message = message.replace(
+        "data did not match any variant of untagged enum RawScale",
+        "scale must be a number or an array of three numbers",
+    );
     LoadError::at(file, source, e.span().map(|s| s.start), kind, message)
 }
 
@@ -273,10 +283,16 @@ fn suggest(message: &str) -> Option<String> {
     };
     let (bad, rest) = rest.split_once('`')?;
     let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-    let expected = candidates.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ");
+    let expected = candidates
+        .iter()
+        .map(|c| format!("`{c}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
     let nearest = nearest(bad, &candidates);
     Some(match nearest {
-        Some(n) => format!("unknown {what} `{bad}`; did you mean `{n}`? (expected one of {expected})"),
+        Some(n) => {
+            format!("unknown {what} `{bad}`; did you mean `{n}`? (expected one of {expected})")
+        }
         None => format!("unknown {what} `{bad}` (expected one of {expected})"),
     })
 }
@@ -306,7 +322,10 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
                 if (1..=MAX_IMAGE_SIDE as i64).contains(&n) {
                     Ok(n as u32)
                 } else {
-                    Err(cx.at_span(s.span(), format!("render.{name} must be in 1..={MAX_IMAGE_SIDE}, got {n}")))
+                    Err(cx.at_span(
+                        s.span(),
+                        format!("render.{name} must be in 1..={MAX_IMAGE_SIDE}, got {n}"),
+                    ))
                 }
             }
         }
@@ -315,7 +334,9 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
         width: side(r.width, defaults.width, "width")?,
         height: side(r.height, defaults.height, "height")?,
         shading: r.shading.map_or(defaults.shading, Into::into),
-        background: r.background.map_or(defaults.background, |b| v3(*b.get_ref())),
+        background: r
+            .background
+            .map_or(defaults.background, |b| v3(*b.get_ref())),
         cull: r.cull.map_or(defaults.cull, Into::into),
         two_sided: r.two_sided.unwrap_or(defaults.two_sided),
         interpolation: r.interpolation.map_or(defaults.interpolation, Into::into),
@@ -330,15 +351,25 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
     let projection = match c.projection.unwrap_or(ProjectionName::Perspective) {
         ProjectionName::Perspective => {
             if c.height.is_some() {
-                return Err(cx.at_path("camera.height", "applies to orthographic cameras only; a perspective camera takes fov_y"));
+                return Err(cx.at_path(
+                    "camera.height",
+                    "applies to orthographic cameras only; a perspective camera takes fov_y",
+                ));
             }
-            Projection::Perspective { fov_y: c.fov_y.unwrap_or(45.0) }
+            Projection::Perspective {
+                fov_y: c.fov_y.unwrap_or(45.0),
+            }
         }
         ProjectionName::Orthographic => {
             if c.fov_y.is_some() {
-                return Err(cx.at_path("camera.fov_y", "applies to perspective cameras only; an orthographic camera takes height"));
+                return Err(cx.at_path(
+                    "camera.fov_y",
+                    "applies to perspective cameras only; an orthographic camera takes height",
+                ));
             }
-            Projection::Orthographic { height: c.height.unwrap_or(2.0) }
+            Projection::Orthographic {
+                height: c.height.unwrap_or(2.0),
+            }
         }
     };
     let camera = Camera {
@@ -375,7 +406,13 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
                         None if known.is_empty() => "; the file defines no [materials]".to_string(),
                         None => format!("; the file defines: {}", known.join(", ")),
                     };
-                    return Err(cx.at_span(name.span(), format!("objects[{i}]: unknown material \"{}\"{hint}", name.get_ref())));
+                    return Err(cx.at_span(
+                        name.span(),
+                        format!(
+                            "objects[{i}]: unknown material \"{}\"{hint}",
+                            name.get_ref()
+                        ),
+                    ));
                 }
             },
         };
@@ -398,8 +435,14 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
     // Material values are checked here, under their own names, before objects use them.
     for (name, m) in &raw.materials {
         let material = materials[name.as_str()];
-        check_material(name, &material).map_err(|(field, msg)| cx.at_path(&format!("materials.{name}.{field}"), &msg))
-            .map_err(|e| LoadError { location: e.location.or(Some(crate::error::line_column(cx.source, m.span().start))), ..e })?;
+        check_material(name, &material)
+            .map_err(|(field, msg)| cx.at_path(&format!("materials.{name}.{field}"), &msg))
+            .map_err(|e| LoadError {
+                location: e
+                    .location
+                    .or(Some(crate::error::line_column(cx.source, m.span().start))),
+                ..e
+            })?;
     }
 
     Ok(Scene {
@@ -419,12 +462,23 @@ fn check_material(_name: &str, m: &Material) -> Result<(), (String, String)> {
         ("emission", m.emission),
     ] {
         if !v.is_finite() || v.min_element() < 0.0 {
-            return Err((field.into(), format!("must be finite and non-negative, got {:?}", v.to_array())));
+            return Err((
+                field.into(),
+                format!("must be finite and non-negative, got {:?}", v.to_array()),
+            ));
         }
     }
-    for (field, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks), ("shininess", m.shininess)] {
+    for (field, v) in [
+        ("ka", m.ka),
+        ("kd", m.kd),
+        ("ks", m.ks),
+        ("shininess", m.shininess),
+    ] {
         if !v.is_finite() || v < 0.0 {
-            return Err((field.into(), format!("must be a finite number >= 0, got {v}")));
+            return Err((
+                field.into(),
+                format!("must be a finite number >= 0, got {v}"),
+            ));
         }
     }
     Ok(())
@@ -434,8 +488,16 @@ fn resolve_material(m: &RawMaterial) -> Material {
     let base = Material::default();
     let color = m.color.map(v3);
     Material {
-        ambient_color: m.ambient_color.map(v3).or(color).unwrap_or(base.ambient_color),
-        diffuse_color: m.diffuse_color.map(v3).or(color).unwrap_or(base.diffuse_color),
+        ambient_color: m
+            .ambient_color
+            .map(v3)
+            .or(color)
+            .unwrap_or(base.ambient_color),
+        diffuse_color: m
+            .diffuse_color
+            .map(v3)
+            .or(color)
+            .unwrap_or(base.diffuse_color),
         specular_color: m.specular_color.map_or(base.specular_color, v3),
         emission: m.emission.map_or(base.emission, v3),
         ka: m.ka.unwrap_or(base.ka),
@@ -448,7 +510,12 @@ fn resolve_material(m: &RawMaterial) -> Material {
 fn resolve_light(i: usize, spanned: &Spanned<RawLight>, cx: &Cx) -> Result<Light, LoadError> {
     let l = spanned.get_ref();
     let path = |f: &str| format!("lights[{i}].{f}");
-    let missing = |f: &str, kind: &str| cx.at_span(spanned.span(), format!("lights[{i}]: a {kind} light needs `{f}`"));
+    let missing = |f: &str, kind: &str| {
+        cx.at_span(
+            spanned.span(),
+            format!("lights[{i}]: a {kind} light needs `{f}`"),
+        )
+    };
     let forbid = |present: bool, f: &str, kind: &str| -> Result<(), LoadError> {
         if present {
             Err(cx.at_path(&path(f), &format!("a {kind} light has no `{f}`")))
@@ -474,7 +541,9 @@ fn resolve_light(i: usize, spanned: &Spanned<RawLight>, cx: &Cx) -> Result<Light
             forbid(l.cutoff.is_some(), "cutoff", "directional")?;
             forbid(l.exponent.is_some(), "exponent", "directional")?;
             LightKind::Directional {
-                direction: v3(l.direction.ok_or_else(|| missing("direction", "directional"))?),
+                direction: v3(l
+                    .direction
+                    .ok_or_else(|| missing("direction", "directional"))?),
             }
         }
         LightKindName::Spot => LightKind::Spot {
@@ -527,18 +596,32 @@ fn object_mesh(
     let params = primitive_params(o);
     let mode: Option<NormalMode> = o.normals.map(Into::into);
     let is_file = name.contains('.') || name.contains('/') || name.contains('\\');
-    let key = (name.clone(), format!("{params:?} {mode:?}", params = params.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>()));
+    let key = (
+        name.clone(),
+        format!(
+            "{params:?} {mode:?}",
+            params = params.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>()
+        ),
+    );
     if let Some(m) = cache.get(&key) {
         return Ok(m.clone());
     }
     let mesh = if is_file {
         if let Some((p, _, span)) = params.first() {
-            return Err(cx.at_span(span.clone(), format!("objects[{i}]: `{p}` is a primitive parameter; it does not apply to a mesh file")));
+            return Err(cx.at_span(
+                span.clone(),
+                format!(
+                    "objects[{i}]: `{p}` is a primitive parameter; it does not apply to a mesh file"
+                ),
+            ));
         }
         let path: PathBuf = base.join(name);
         let loaded = mesh_file::load(&path).map_err(|e| {
             if e.kind == ErrorKind::NotFound {
-                cx.at_span(o.mesh.span(), format!("objects[{i}]: mesh file {} not found", path.display()))
+                cx.at_span(
+                    o.mesh.span(),
+                    format!("objects[{i}]: mesh file {} not found", path.display()),
+                )
             } else {
                 e
             }
@@ -546,11 +629,14 @@ fn object_mesh(
         normals::apply(loaded, mode.unwrap_or(NormalMode::File))
     } else {
         let mut primitive = Primitive::from_name(name).map_err(|e| {
-            let hint = nearest(name, &Primitive::NAMES).map_or(String::new(), |n| format!("; did you mean \"{n}\"?"));
+            let hint = nearest(name, &Primitive::NAMES)
+                .map_or(String::new(), |n| format!("; did you mean \"{n}\"?"));
             cx.at_span(o.mesh.span(), format!("objects[{i}]: {e}{hint}"))
         })?;
         for (p, v, span) in &params {
-            primitive.set(p, *v).map_err(|e| cx.at_span(span.clone(), format!("objects[{i}]: {e}")))?;
+            primitive
+                .set(p, *v)
+                .map_err(|e| cx.at_span(span.clone(), format!("objects[{i}]: {e}")))?;
         }
         normals::apply(primitive.mesh(), mode.unwrap_or(NormalMode::Average))
     };

@@ -52,13 +52,14 @@ fn distance(p: Vec4, plane: u8, guard: Vec2) -> f32 {
     }
 }
 
-/// The planes `p` is outside of. NaN coordinates count as outside every plane.
+/// The planes `p` is outside of. A NaN distance counts as outside, so a vertex with a NaN
+/// coordinate is outside every plane that coordinate enters.
 #[inline]
 pub(crate) fn outcode(p: Vec4, guard: Vec2) -> u8 {
     let mut code = 0;
     for plane in PLANES {
-        // `!(d >= 0)` so that NaN is outside.
-        if !(distance(p, plane, guard) >= 0.0) {
+        let d = distance(p, plane, guard);
+        if d.is_nan() || d < 0.0 {
             code |= plane;
         }
     }
@@ -148,8 +149,11 @@ mod tests {
     fn outcodes_name_the_planes() {
         assert_eq!(outcode(Vec4::new(0.0, 0.0, 0.0, 1.0), G), 0);
         assert_eq!(outcode(Vec4::new(0.0, 0.0, -2.0, 1.0), G), NEAR);
-        assert_eq!(outcode(Vec4::new(5.0, -5.0, 2.0, 1.0), G), FAR | RIGHT | BOTTOM);
-        assert_eq!(outcode(Vec4::new(f32::NAN, 0.0, 0.0, 1.0), G), 63);
+        assert_eq!(
+            outcode(Vec4::new(5.0, -5.0, 2.0, 1.0), G),
+            FAR | RIGHT | BOTTOM
+        );
+        assert_eq!(outcode(Vec4::new(f32::NAN, 0.0, 0.0, 1.0), G), LEFT | RIGHT);
     }
 
     #[test]
@@ -195,10 +199,21 @@ mod tests {
             .map(|v| v.position)
             .collect();
         let on_edge = |p: &&Vec4| (p.z + p.w).abs() < 1e-6;
-        let e1: Vec<_> = p1.iter().filter(on_edge).filter(|p| p.x < 0.3 && p.x > -0.2).collect();
-        let e2: Vec<_> = p2.iter().filter(on_edge).filter(|p| p.x < 0.3 && p.x > -0.2).collect();
+        let e1: Vec<_> = p1
+            .iter()
+            .filter(on_edge)
+            .filter(|p| p.x < 0.3 && p.x > -0.2)
+            .collect();
+        let e2: Vec<_> = p2
+            .iter()
+            .filter(on_edge)
+            .filter(|p| p.x < 0.3 && p.x > -0.2)
+            .collect();
         assert!(!e1.is_empty() && !e2.is_empty());
-        assert_eq!(e1[0].to_array().map(f32::to_bits), e2[0].to_array().map(f32::to_bits));
+        assert_eq!(
+            e1[0].to_array().map(f32::to_bits),
+            e2[0].to_array().map(f32::to_bits)
+        );
     }
 
     #[test]

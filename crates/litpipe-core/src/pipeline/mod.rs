@@ -162,10 +162,18 @@ impl FrameTarget {
         // Safety: the caller guarantees `i` is in bounds and exclusively ours; null planes
         // were not requested and are skipped.
         unsafe {
-            self.color.add(3 * i).copy_from_nonoverlapping(px.bytes.as_ptr(), 3);
-            for (plane, v) in [(self.linear, px.linear), (self.position, px.position), (self.normal, px.normal)] {
+            self.color
+                .add(3 * i)
+                .copy_from_nonoverlapping(px.bytes.as_ptr(), 3);
+            for (plane, v) in [
+                (self.linear, px.linear),
+                (self.position, px.position),
+                (self.normal, px.normal),
+            ] {
                 if !plane.is_null() {
-                    plane.add(3 * i).copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
+                    plane
+                        .add(3 * i)
+                        .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
                 }
             }
             if !self.depth.is_null() {
@@ -267,7 +275,15 @@ fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame
     chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
         let start = c * setup::CHUNK;
         let end = (start + setup::CHUNK).min(n_triangles);
-        setup::setup_chunk(start..end, &ctx, &viewport, vertices, triangles, objects, chunk);
+        setup::setup_chunk(
+            start..end,
+            &ctx,
+            &viewport,
+            vertices,
+            triangles,
+            objects,
+            chunk,
+        );
     });
 
     // 4-6. Per tile: raster, shade, output.
@@ -290,11 +306,26 @@ fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame
     let target = FrameTarget {
         width: viewport.width as usize,
         color: frame.color.as_mut_ptr(),
-        linear: frame.linear.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
-        depth: frame.depth.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
-        coverage: frame.coverage.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
-        position: frame.position.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
-        normal: frame.normal.as_mut().map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        linear: frame
+            .linear
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        depth: frame
+            .depth
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        coverage: frame
+            .coverage
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        position: frame
+            .position
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        normal: frame
+            .normal
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
     };
     let inputs = shade::ShadeInputs {
         ctx: &ctx,
@@ -316,7 +347,10 @@ fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame
             ];
             raster::raster_tile(chunks, tile, rect, buf, outputs.coverage);
             shade::shade_tile(&inputs, rect, buf, &target, outputs);
-            buf.id.iter().filter(|&&id| id != raster::NO_TRIANGLE).count()
+            buf.id
+                .iter()
+                .filter(|&&id| id != raster::NO_TRIANGLE)
+                .count()
         })
         .sum();
     frame.stats.pixels_shaded = shaded;

@@ -16,8 +16,8 @@ pub fn srgb_from_linear(v: f32) -> f32 {
 /// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
 #[inline]
 pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
-    // `clamp` keeps NaN; `max`/`min` map it to 0, which is the safer byte.
-    let v = i.max(0.0).min(1.0);
+    // `clamp` keeps NaN; map it to 0, the safer byte.
+    let v = if i.is_nan() { 0.0 } else { i.clamp(0.0, 1.0) };
     let v = match encoding {
         Encoding::Linear => v,
         Encoding::Srgb => srgb_from_linear(v),

@@ -21,9 +21,9 @@
 //! parallel; each chunk keeps its triangles and bins in submission order, and the tile stage
 //! replays the chunks in order, so the image never depends on the thread count.
 
+use super::FrameContext;
 use super::clip::{self, ClipVertex};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
-use super::FrameContext;
 use crate::lighting::illuminate;
 use crate::normals::face_normal;
 use crate::scene::{Cull, Shading};
@@ -193,7 +193,13 @@ pub(crate) fn setup_chunk(
         }
         let mut flat_color = None;
         let mut emit = |corners: [ClipVertex; 3], out: &mut Chunk| {
-            let Some(mut tri) = setup_triangle(corners, viewport, object.mirrored, ctx.settings.cull, t as u32) else {
+            let Some(mut tri) = setup_triangle(
+                corners,
+                viewport,
+                object.mirrored,
+                ctx.settings.cull,
+                t as u32,
+            ) else {
                 return;
             };
             if ctx.settings.shading == Shading::Flat {
@@ -292,7 +298,10 @@ fn setup_triangle(
         Edge::new(fixed[2], fixed[0]),
         Edge::new(fixed[0], fixed[1]),
     ];
-    debug_assert_eq!(edges[0].a * fixed[0][0] + edges[0].b * fixed[0][1] + edges[0].c, area2);
+    debug_assert_eq!(
+        edges[0].a * fixed[0][0] + edges[0].b * fixed[0][1] + edges[0].c,
+        area2
+    );
     let inv_area2 = (1.0 / area2 as f64) as f32;
     Some(TriSetup {
         edges,

@@ -58,10 +58,15 @@ pub(crate) fn geometry(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> 
     let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
     let mut n = if ctx.settings.shading == Shading::Flat {
         let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
-        let f = crate::normals::face_normal([v.eye_position[i0], v.eye_position[i1], v.eye_position[i2]]);
+        let f = crate::normals::face_normal([
+            v.eye_position[i0],
+            v.eye_position[i1],
+            v.eye_position[i2],
+        ]);
         if object.mirrored { -f } else { f }
     } else {
-        (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2]).normalize_or_zero()
+        (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
+            .normalize_or_zero()
     };
     if tri.back_facing && ctx.settings.two_sided {
         n = -n;
@@ -90,9 +95,8 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) 
         _ => {
             let v = inputs.vertices;
             let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
-            let mut n =
-                (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
-                    .normalize_or_zero();
+            let mut n = (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
+                .normalize_or_zero();
             if tri.back_facing && ctx.settings.two_sided {
                 n = -n;
             }

@@ -153,14 +153,13 @@ pub(crate) fn run(
         }
 
         let offset = base as u32;
-        triangles.indices.extend(
-            mesh.triangles()
-                .iter()
-                .map(|t| t.map(|i| i + offset)),
-        );
         triangles
-            .object
-            .extend(std::iter::repeat_n(object_index as u32, mesh.triangles().len()));
+            .indices
+            .extend(mesh.triangles().iter().map(|t| t.map(|i| i + offset)));
+        triangles.object.extend(std::iter::repeat_n(
+            object_index as u32,
+            mesh.triangles().len(),
+        ));
         base += n;
     }
 }

@@ -4,10 +4,27 @@ use crate::mesh::Mesh;
 use glam::{DVec3, Vec3};
 use std::collections::HashMap;
 
-/// Asserts what every primitive promises: normals present and unit length, indices in range, no
-/// zero-area triangle, and every triangle wound so that its face normal `(B - A) x (C - A)`
-/// agrees with the mean of its three vertex normals (outward and consistent winding).
+/// Asserts what every primitive promises: [`assert_sound`], and every triangle wound so that
+/// its face normal `(B - A) x (C - A)` agrees with the mean of its three vertex normals (outward
+/// and consistent winding).
 pub fn assert_valid(m: &Mesh) {
+    assert_sound(m);
+    for (t, tri) in m.triangles().iter().enumerate() {
+        let [a, b, c] = m.corners(t).map(Vec3::as_dvec3);
+        let face = (b - a).cross(c - a);
+        let mean: DVec3 = tri
+            .iter()
+            .map(|&i| m.normals()[i as usize].as_dvec3())
+            .sum();
+        assert!(
+            face.dot(mean) > 0.0,
+            "triangle {t} = {tri:?} at {a}, {b}, {c} winds against its vertex normals {mean}"
+        );
+    }
+}
+
+/// Asserts normals present and unit length, indices in range and no zero-area triangle.
+pub fn assert_sound(m: &Mesh) {
     let n = m.positions().len();
     assert!(m.has_normals(), "no normals");
     assert_eq!(m.normals().len(), n);
@@ -21,17 +38,15 @@ pub fn assert_valid(m: &Mesh) {
         );
     }
     for (t, tri) in m.triangles().iter().enumerate() {
-        assert!(tri.iter().all(|&i| (i as usize) < n), "triangle {t} = {tri:?}");
+        assert!(
+            tri.iter().all(|&i| (i as usize) < n),
+            "triangle {t} = {tri:?}"
+        );
         let [a, b, c] = m.corners(t).map(Vec3::as_dvec3);
         let face = (b - a).cross(c - a);
         assert!(
             face.length() > 1e-9 * diagonal * diagonal,
             "triangle {t} = {tri:?} at {a}, {b}, {c} has (nearly) zero area"
-        );
-        let mean: DVec3 = tri.iter().map(|&i| m.normals()[i as usize].as_dvec3()).sum();
-        assert!(
-            face.dot(mean) > 0.0,
-            "triangle {t} = {tri:?} at {a}, {b}, {c} winds against its vertex normals {mean}"
         );
     }
 }

@@ -47,7 +47,13 @@ pub(super) fn plane(size: f32, n: u32) -> Mesh {
     for j in 0..row {
         for i in 0..row {
             // The last coordinate is set exactly so that the square spans -h..h.
-            let coord = |k: u32| if k == n { h } else { -h + size * k as f32 / n as f32 };
+            let coord = |k: u32| {
+                if k == n {
+                    h
+                } else {
+                    -h + size * k as f32 / n as f32
+                }
+            };
             positions.push(Vec3::new(coord(i), 0.0, coord(j)));
         }
     }

@@ -65,7 +65,13 @@ pub(super) fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> M
     }
     if caps {
         push_cap(&mut positions, &mut normals, &mut triangles, &top, Vec3::Y);
-        push_cap(&mut positions, &mut normals, &mut triangles, &bottom, Vec3::NEG_Y);
+        push_cap(
+            &mut positions,
+            &mut normals,
+            &mut triangles,
+            &bottom,
+            Vec3::NEG_Y,
+        );
     }
     assemble(positions, normals, triangles)
 }
@@ -83,7 +89,9 @@ pub(super) fn cone(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh 
     // gradient is proportional to (height * radial + radius * y): the outward normal.
     let normal_at = |phi: f32| (height * around_y(phi) + radius * Vec3::Y).normalize();
     let mut positions = base.clone();
-    let mut normals: Vec<Vec3> = (0..s).map(|j| normal_at(TAU * j as f32 / s as f32)).collect();
+    let mut normals: Vec<Vec3> = (0..s)
+        .map(|j| normal_at(TAU * j as f32 / s as f32))
+        .collect();
     let apex = Vec3::new(0.0, height / 2.0, 0.0);
     positions.extend(std::iter::repeat_n(apex, s as usize));
     normals.extend((0..s).map(|j| normal_at(TAU * j as f32 / s as f32 + PI / s as f32)));
@@ -92,7 +100,13 @@ pub(super) fn cone(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh 
         triangles.push([j, (j + 1) % s, s + j]);
     }
     if caps {
-        push_cap(&mut positions, &mut normals, &mut triangles, &base, Vec3::NEG_Y);
+        push_cap(
+            &mut positions,
+            &mut normals,
+            &mut triangles,
+            &base,
+            Vec3::NEG_Y,
+        );
     }
     assemble(positions, normals, triangles)
 }
@@ -114,7 +128,10 @@ mod tests {
     /// Number of directed edges without an opposite: the length of the boundary.
     fn boundary_edges(m: &Mesh) -> usize {
         let edges = directed_edges(m);
-        edges.keys().filter(|(a, b)| !edges.contains_key(&(*b, *a))).count()
+        edges
+            .keys()
+            .filter(|(a, b)| !edges.contains_key(&(*b, *a)))
+            .count()
     }
 
     const PARAMETERS: [(f32, f32, u32); 5] = [
@@ -135,7 +152,12 @@ mod tests {
             assert_eq!(m.positions().len() as u32, 4 * s + 2);
             // The mesh is exactly the prism over the inscribed polygon.
             let v = signed_volume(&m);
-            assert_rel(v, polygon_area(r, s) * f64::from(h), 1e-5, "cylinder volume");
+            assert_rel(
+                v,
+                polygon_area(r, s) * f64::from(h),
+                1e-5,
+                "cylinder volume",
+            );
             let (lo, hi) = m.bounds().unwrap();
             assert_eq!((lo.y, hi.y), (-h / 2.0, h / 2.0));
         }
@@ -179,7 +201,12 @@ mod tests {
             assert_eq!(m.triangles().len() as u32, 2 * s);
             assert_eq!(m.positions().len() as u32, 3 * s + 1);
             let v = signed_volume(&m);
-            assert_rel(v, polygon_area(r, s) * f64::from(h) / 3.0, 1e-5, "cone volume");
+            assert_rel(
+                v,
+                polygon_area(r, s) * f64::from(h) / 3.0,
+                1e-5,
+                "cone volume",
+            );
         }
         let v = signed_volume(&cone(1.0, 3.0, 1024, true));
         assert_rel(v, PI64 * 3.0 / 3.0, 1e-4, "fine cone volume");
@@ -202,7 +229,12 @@ mod tests {
             let apex_normal = m.normals()[s as usize + j];
             let mid = m.positions()[j] + m.positions()[(j + 1) % s as usize];
             let horizontal = Vec3::new(apex_normal.x, 0.0, apex_normal.z);
-            assert!(horizontal.normalize().dot(Vec3::new(mid.x, 0.0, mid.z).normalize()) > 0.99999);
+            assert!(
+                horizontal
+                    .normalize()
+                    .dot(Vec3::new(mid.x, 0.0, mid.z).normalize())
+                    > 0.99999
+            );
             assert_eq!(m.positions()[s as usize + j], Vec3::new(0.0, h / 2.0, 0.0));
         }
     }

@@ -103,7 +103,8 @@ pub(super) fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
     for _ in 0..subdivisions {
         // Each edge is shared by two triangles; the cache gives both the same midpoint vertex,
         // which keeps the mesh welded.
-        let mut midpoints: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3 / 2);
+        let mut midpoints: HashMap<(u32, u32), u32> =
+            HashMap::with_capacity(triangles.len() * 3 / 2);
         let mut midpoint = |a: u32, b: u32| {
             *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
                 unit.push((unit[a as usize] + unit[b as usize]).normalize());
@@ -136,8 +137,14 @@ mod tests {
     /// Every vertex lies on the sphere and its normal is the radial direction.
     fn assert_on_sphere(m: &Mesh, radius: f32) {
         for (p, n) in m.positions().iter().zip(m.normals()) {
-            assert!((p.length() / radius - 1.0).abs() < 1e-6, "{p} is off the sphere");
-            assert!((*p / radius - *n).length() < 1e-6, "normal {n} at {p} is not radial");
+            assert!(
+                (p.length() / radius - 1.0).abs() < 1e-6,
+                "{p} is off the sphere"
+            );
+            assert!(
+                (*p / radius - *n).length() < 1e-6,
+                "normal {n} at {p} is not radial"
+            );
         }
     }
 

@@ -59,10 +59,16 @@ pub fn parse_bpt(text: &str) -> Result<Vec<[[Vec3; 4]; 4]>, String> {
                 )
             })?;
             last_line = n;
-            *point = parse_point(line)
-                .ok_or_else(|| format!("line {n}: expected a control point \"x y z\" of three finite numbers, found \"{line}\""))?;
+            *point = parse_point(line).ok_or_else(|| {
+                format!(
+                    "line {n}: expected a control point \"x y z\" of three finite numbers, \
+                     found \"{line}\""
+                )
+            })?;
         }
-        patches.push(std::array::from_fn(|i| std::array::from_fn(|j| points[4 * i + j])));
+        patches.push(std::array::from_fn(|i| {
+            std::array::from_fn(|j| points[4 * i + j])
+        }));
     }
     if let Some((n, line)) = lines.next() {
         return Err(format!(

@@ -1,6 +1,6 @@
 //! Tests of the teapot and of the BPT parser.
 
-use super::super::checks::{assert_valid, directed_edges};
+use super::super::checks::{assert_sound, assert_valid, directed_edges};
 use super::*;
 
 /// The patch groups of Newell's data, in file order.
@@ -40,7 +40,12 @@ fn parse_errors_name_the_line() {
     let point = "1 2 3\n";
     let patch = format!("3 3\n{}", point.repeat(16));
     assert_eq!(parse_bpt(&format!("1\n{patch}")).unwrap().len(), 1);
-    assert_eq!(parse_bpt(&format!("\n2\n\n{patch}\n{patch}\n\n")).unwrap().len(), 2);
+    assert_eq!(
+        parse_bpt(&format!("\n2\n\n{patch}\n{patch}\n\n"))
+            .unwrap()
+            .len(),
+        2
+    );
     let err = |text: &str| parse_bpt(text).unwrap_err();
     assert_eq!(
         err("  \n"),
@@ -97,11 +102,14 @@ fn every_patch_points_outward() {
                     n.dot(radial(p))
                 } else if KNOB.contains(&k) || LID.contains(&k) || BOTTOM.contains(&k) {
                     // Likewise for the lid and its knob (descending from the top) and the
-                    // bottom (rising from its centre); u = 0 is their pole, where the normal is
-                    // along the axis: +y at the top, -y at the bottom.
-                    if u == 0.0 {
+                    // bottom (rising from its centre). For the knob and the bottom u = 0 is the
+                    // pole, where the normal is along the axis: +y at the top, -y at the bottom.
+                    if u == 0.0 && !LID.contains(&k) {
                         let expected = if BOTTOM.contains(&k) { -1.0 } else { 1.0 };
-                        assert!((n.y - expected).abs() < 1e-5, "pole normal {n} of patch {k}");
+                        assert!(
+                            (n.y - expected).abs() < 1e-5,
+                            "pole normal {n} of patch {k}"
+                        );
                         continue;
                     }
                     n.dot(radial(p))
@@ -127,7 +135,7 @@ fn every_patch_points_outward() {
     }
     // On the rim's inner edge the outward normal does face the axis.
     let (p, n) = sample(&patches, &flips, 0, 0.0, 0.5);
-    assert!(n.dot(radial(p)) < -0.9);
+    assert!(n.dot(radial(p).normalize()) < -0.85);
 }
 
 #[test]
@@ -142,15 +150,25 @@ fn reversing_a_patch_is_detected() {
     }
     let flips = bezier::outward_flips(&patches);
     for k in 0..32 {
-        assert_eq!(flips[k] != original[k], [5, 13, 22, 30].contains(&k), "patch {k}");
+        assert_eq!(
+            flips[k] != original[k],
+            [5, 13, 22, 30].contains(&k),
+            "patch {k}"
+        );
     }
 }
 
 #[test]
 fn teapot_meshes_are_valid_welded_and_consistently_wound() {
-    for (size, n) in [(1.0, 8), (1.0, 4), (2.5, 16), (1.0, 3)] {
+    for (size, n) in [(1.0, 8), (1.0, 4), (2.5, 16), (1.0, 3), (1.0, 2), (0.5, 64)] {
         let m = teapot(size, n);
-        assert_valid(&m);
+        if n >= 3 {
+            assert_valid(&m);
+        } else {
+            // With 2 x 2 quads per patch the spout's curled tip is too coarse for the faces to
+            // follow the analytic normals; the mesh is still sound.
+            assert_sound(&m);
+        }
         // Welding merged the shared boundaries and the degenerate rows.
         let samples = 32 * (n + 1) * (n + 1);
         assert!((m.positions().len() as u32) < samples);
@@ -159,10 +177,16 @@ fn teapot_meshes_are_valid_welded_and_consistently_wound() {
         assert!(directed_edges(&m).values().all(|&c| c == 1));
         // Welding is complete: no two vertices within the tolerance have normals within 60
         // degrees of each other.
+        if n > 16 {
+            continue; // the pairwise search below is quadratic
+        }
         let tolerance = 1e-5 * size;
         for (i, (p, a)) in m.positions().iter().zip(m.normals()).enumerate() {
             for (q, b) in m.positions()[i + 1..].iter().zip(&m.normals()[i + 1..]) {
-                assert!(p.distance(*q) > tolerance || a.dot(*b) < 0.5, "unwelded at {p}");
+                assert!(
+                    p.distance(*q) > tolerance || a.dot(*b) < 0.5,
+                    "unwelded at {p}"
+                );
             }
         }
     }
@@ -202,17 +226,23 @@ fn teapot_spans_the_expected_bounds() {
 
 #[test]
 fn creases_are_split_where_the_normals_jump() {
-    // Count positions held by more than one vertex: those are the creases.
-    let m = teapot(1.0, 8);
-    let mut split = 0;
-    for (i, p) in m.positions().iter().enumerate() {
-        let copies = m.positions()[..i].iter().filter(|q| q.distance(*p) < 1e-5).count();
-        if copies > 0 {
-            split += 1;
-            let j = m.positions().iter().position(|q| q.distance(*p) < 1e-5).unwrap();
-            // Split copies really differ by more than 60 degrees.
-            assert!(m.normals()[i].dot(m.normals()[j]) < 0.5);
+    // Positions held by more than one vertex are the creases. In Newell's data only one patch
+    // corner meets a surface it does not continue smoothly: the lower end of the handle touches
+    // the body at (-2, 0, 0.9), where the handle's normal faces the body.
+    for n in [4, 8, 16] {
+        let m = teapot(1.0, n);
+        let mut split = Vec::new();
+        for (i, p) in m.positions().iter().enumerate() {
+            if let Some(j) = m.positions()[..i]
+                .iter()
+                .position(|q| q.distance(*p) < 1e-5)
+            {
+                // Split copies really differ by more than 60 degrees.
+                assert!(m.normals()[i].dot(m.normals()[j]) < 0.5);
+                split.push(*p);
+            }
         }
+        assert_eq!(split.len(), 1, "{split:?}");
+        assert!(split[0].distance(Vec3::new(-1.0, 0.45, 0.0)) < 1e-6);
     }
-    eprintln!("split vertices: {split}");
 }

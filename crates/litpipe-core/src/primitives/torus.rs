@@ -68,7 +68,10 @@ mod tests {
                 // horizontal direction; p lies at tube_radius from it, along the normal.
                 let centre = r * Vec3::new(p.x, 0.0, p.z).normalize();
                 assert!(((*p - centre).length() - tube).abs() < 1e-5);
-                assert!(((*p - centre) / tube - *n).length() < 1e-4, "normal {n} at {p}");
+                assert!(
+                    ((*p - centre) / tube - *n).length() < 1e-4,
+                    "normal {n} at {p}"
+                );
             }
         }
     }

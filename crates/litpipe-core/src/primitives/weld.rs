@@ -89,7 +89,10 @@ mod tests {
         let mut w = Welder::new(1e-3, 60.0);
         let a = w.insert(Vec3::new(0.0, 0.0, 0.0), Vec3::Y);
         // Just across a cell boundary but within the tolerance: merged.
-        let b = w.insert(Vec3::new(-0.0004, 0.0009, 0.0), Vec3::new(0.0, 1.0, 0.1).normalize());
+        let b = w.insert(
+            Vec3::new(-0.0004, 0.0009, 0.0),
+            Vec3::new(0.0, 1.0, 0.1).normalize(),
+        );
         assert_eq!(a, b);
         // Same place, normal 90 degrees away: a crease, kept apart.
         let c = w.insert(Vec3::ZERO, Vec3::X);

@@ -53,7 +53,13 @@ pub fn object(mesh: Mesh, material: Material) -> Object {
     }
 }
 
-pub fn scene(render: RenderSettings, camera: Camera, objects: Vec<Object>, lights: Vec<Light>, ambient: Vec3) -> Scene {
+pub fn scene(
+    render: RenderSettings,
+    camera: Camera,
+    objects: Vec<Object>,
+    lights: Vec<Light>,
+    ambient: Vec3,
+) -> Scene {
     Scene {
         render,
         camera,
@@ -64,13 +70,31 @@ pub fn scene(render: RenderSettings, camera: Camera, objects: Vec<Object>, light
 }
 
 pub fn render(scene: &Scene, threads: usize, outputs: Outputs) -> Frame {
-    Renderer::new(threads).unwrap().render_with(scene, outputs).unwrap()
+    Renderer::new(threads)
+        .unwrap()
+        .render_with(scene, outputs)
+        .unwrap()
 }
 
 /// Coverage counts of `mesh` under `camera`, with culling off.
 pub fn coverage(mesh: Mesh, camera: Camera, width: u32, height: u32) -> Vec<u32> {
-    let s = scene(settings(width, height, Shading::Flat), camera, vec![object(mesh, Material::default())], vec![], Vec3::splat(0.2));
-    render(&s, 2, Outputs { coverage: true, ..Outputs::default() }).coverage.unwrap()
+    let s = scene(
+        settings(width, height, Shading::Flat),
+        camera,
+        vec![object(mesh, Material::default())],
+        vec![],
+        Vec3::splat(0.2),
+    );
+    render(
+        &s,
+        2,
+        Outputs {
+            coverage: true,
+            ..Outputs::default()
+        },
+    )
+    .coverage
+    .unwrap()
 }
 
 /// A flat, unlit material that shows `color` exactly (emission only).
