@@ -87,6 +87,65 @@ pub fn apply(mesh: Mesh, mode: NormalMode) -> Mesh {
     }
 }
 
+/// Vertex normals with crease-angle splitting (as VTK's `FeatureAngle` and three.js's
+/// `toCreasedNormals`): at each corner, only the faces around the vertex whose normals are within
+/// `crease_degrees` of this corner's face are averaged (weighted by `mode`), and a vertex is
+/// split wherever its corners end up with different normals. Smooth regions stay welded; edges
+/// sharper than the crease angle stay sharp.
+pub fn with_creases(mesh: &Mesh, mode: NormalMode, crease_degrees: f32) -> Mesh {
+    let cos_crease = crease_degrees.to_radians().cos();
+    let n_tris = mesh.triangles().len();
+    let mut unit = Vec::with_capacity(n_tris);
+    let mut weight = Vec::with_capacity(n_tris);
+    for t in 0..n_tris {
+        let corners = mesh.corners(t);
+        let cross = face_normal_unnormalized(corners);
+        let u = cross.normalize_or_zero();
+        unit.push(u);
+        weight.push([0, 1, 2].map(|k| match mode {
+            NormalMode::Area => cross,
+            NormalMode::Angle => u * corner_angle(corners, k),
+            _ => u,
+        }));
+    }
+    // The corners (triangle, slot) around each vertex.
+    let mut around: Vec<Vec<(u32, u8)>> = vec![Vec::new(); mesh.positions().len()];
+    for (t, tri) in mesh.triangles().iter().enumerate() {
+        for (k, &v) in tri.iter().enumerate() {
+            around[v as usize].push((t as u32, k as u8));
+        }
+    }
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut triangles = mesh.triangles().to_vec();
+    for (v, corners) in around.iter().enumerate() {
+        let mut made: Vec<(Vec3, u32)> = Vec::new();
+        for &(t, k) in corners {
+            let own = unit[t as usize];
+            let n = corners
+                .iter()
+                .filter(|&&(t2, _)| own != Vec3::ZERO && unit[t2 as usize].dot(own) >= cos_crease)
+                .map(|&(t2, k2)| weight[t2 as usize][k2 as usize])
+                .sum::<Vec3>()
+                .normalize_or_zero();
+            let index = match made.iter().find(|(m, _)| *m == n) {
+                Some(&(_, i)) => i,
+                None => {
+                    let i = positions.len() as u32;
+                    positions.push(mesh.positions()[v]);
+                    normals.push(n);
+                    made.push((n, i));
+                    i
+                }
+            };
+            triangles[t as usize][k as usize] = index;
+        }
+    }
+    let mut out = Mesh::new(positions, triangles).expect("a split of a valid mesh is valid");
+    out.set_normals_unchecked(normals);
+    out
+}
+
 /// Splits every vertex so that each triangle has three vertices of its own with its face normal.
 pub fn facet(mesh: &Mesh) -> Mesh {
     let n = mesh.triangles().len();
@@ -175,6 +234,47 @@ mod tests {
         let n = vertex_normals(&m, NormalMode::Average);
         assert_eq!(n[0], Vec3::Z);
         assert_eq!(n[3], Vec3::ZERO);
+    }
+
+    /// A unit cube with 8 shared corners, as an OBJ without normals would give it.
+    fn welded_cube() -> Mesh {
+        let p: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let t = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        Mesh::new(p, t).unwrap()
+    }
+
+    #[test]
+    fn creases_split_a_cube_into_its_faces_and_keep_smooth_meshes_welded() {
+        let cube = welded_cube();
+        // Averaged normals of a welded cube point along the diagonals (slide 38)...
+        let avg = vertex_normals(&cube, NormalMode::Average);
+        assert!(approx(avg[7], Vec3::ONE.normalize()));
+        // ...while a 60-degree crease gives every face its own normal: 6 faces x 4 corners.
+        let split = with_creases(&cube, NormalMode::Average, 60.0);
+        assert_eq!(split.positions().len(), 24);
+        for t in 0..split.triangles().len() {
+            let f = face_normal(split.corners(t));
+            for &i in &split.triangles()[t] {
+                assert!(approx(split.normals()[i as usize], f));
+            }
+        }
+        // A crease of 180 degrees splits nothing: the same as plain averaging.
+        let smooth = with_creases(&cube, NormalMode::Average, 180.0);
+        assert_eq!(smooth.positions().len(), 8);
+        assert!(approx(smooth.normals()[7], avg[7]));
     }
 
     #[test]

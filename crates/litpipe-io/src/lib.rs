@@ -29,6 +29,9 @@ pub fn default_scene() -> litpipe::Scene {
         .expect("the embedded room scene is valid (tested)")
 }
 
+/// The crease angle of the automatic framing for meshes without normals.
+pub const QUICK_LOOK_CREASE_DEGREES: f32 = 60.0;
+
 /// Reads a scene or a mesh: a `.toml` file is a scene, anything else a mesh framed
 /// automatically with `render` as its settings.
 pub fn load_scene_or_mesh(
@@ -42,7 +45,17 @@ pub fn load_scene_or_mesh(
         scene_file::load(path)
     } else {
         let mesh = mesh_file::load(path)?;
-        let mesh = litpipe::normals::apply(mesh, litpipe::NormalMode::File);
+        // The file's normals if it has them; otherwise averaged normals split at creases
+        // sharper than 60 degrees, so a box looks like a box (slide 38 shows the alternative).
+        let mesh = if mesh.has_normals() {
+            mesh
+        } else {
+            litpipe::normals::with_creases(
+                &mesh,
+                litpipe::NormalMode::Average,
+                QUICK_LOOK_CREASE_DEGREES,
+            )
+        };
         Ok(framing::frame_mesh(std::sync::Arc::new(mesh), render))
     }
 }

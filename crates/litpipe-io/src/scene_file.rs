@@ -157,6 +157,8 @@ struct RawObject {
     rotate: Option<[f32; 3]>,
     scale: Option<RawScale>,
     normals: Option<NormalsName>,
+    /// litpipe's extension: split vertex normals at edges sharper than this many degrees.
+    crease_angle: Option<Spanned<f32>>,
     // Primitive parameters; which apply depends on the primitive.
     radius: Option<Spanned<f64>>,
     segments: Option<Spanned<f64>>,
@@ -596,10 +598,29 @@ fn object_mesh(
     let params = primitive_params(o);
     let mode: Option<NormalMode> = o.normals.map(Into::into);
     let is_file = name.contains('.') || name.contains('/') || name.contains('\\');
+    let crease = match &o.crease_angle {
+        None => None,
+        Some(c) => {
+            let a = *c.get_ref();
+            if !(0.0..=180.0).contains(&a) {
+                return Err(cx.at_span(
+                    c.span(),
+                    format!("objects[{i}]: crease_angle must be in 0..=180 degrees, got {a}"),
+                ));
+            }
+            if matches!(mode, Some(NormalMode::Face | NormalMode::File)) {
+                return Err(cx.at_span(
+                    c.span(),
+                    format!("objects[{i}]: crease_angle applies to normals = \"average\", \"area\" or \"angle\""),
+                ));
+            }
+            Some(a)
+        }
+    };
     let key = (
         name.clone(),
         format!(
-            "{params:?} {mode:?}",
+            "{params:?} {mode:?} {crease:?}",
             params = params.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>()
         ),
     );
@@ -626,7 +647,10 @@ fn object_mesh(
                 e
             }
         })?;
-        normals::apply(loaded, mode.unwrap_or(NormalMode::File))
+        match crease {
+            Some(a) => normals::with_creases(&loaded, mode.unwrap_or(NormalMode::Average), a),
+            None => normals::apply(loaded, mode.unwrap_or(NormalMode::File)),
+        }
     } else {
         let mut primitive = Primitive::from_name(name).map_err(|e| {
             let hint = nearest(name, &Primitive::NAMES)
@@ -638,7 +662,12 @@ fn object_mesh(
                 .set(p, *v)
                 .map_err(|e| cx.at_span(span.clone(), format!("objects[{i}]: {e}")))?;
         }
-        normals::apply(primitive.mesh(), mode.unwrap_or(NormalMode::Average))
+        match crease {
+            Some(a) => {
+                normals::with_creases(&primitive.mesh(), mode.unwrap_or(NormalMode::Average), a)
+            }
+            None => normals::apply(primitive.mesh(), mode.unwrap_or(NormalMode::Average)),
+        }
     };
     let mesh = Arc::new(mesh);
     cache.insert(key, mesh.clone());

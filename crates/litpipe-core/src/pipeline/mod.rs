@@ -213,13 +213,23 @@ struct Scratch {
 
 /// Renders scenes with a fixed number of threads, reusing its memory between frames.
 pub struct Renderer {
-    pool: rayon::ThreadPool,
+    /// `None` where no thread can be started (wasm32-unknown-unknown): frames then run on the
+    /// calling thread, to which rayon's global pool falls back there.
+    pool: Option<rayon::ThreadPool>,
     scratch: Mutex<Scratch>,
 }
 
 impl Renderer {
-    /// A renderer with `threads` worker threads; 0 means one per core.
+    /// A renderer with `threads` worker threads; 0 means one per core. On
+    /// wasm32-unknown-unknown, which has no threads, it renders on the calling thread whatever
+    /// `threads` is.
     pub fn new(threads: usize) -> Result<Self, RenderError> {
+        if cfg!(all(target_family = "wasm", not(target_feature = "atomics"))) {
+            return Ok(Renderer {
+                pool: None,
+                scratch: Mutex::new(Scratch::default()),
+            });
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("litpipe-{i}"))
@@ -229,14 +239,14 @@ impl Renderer {
                 message: e.to_string(),
             })?;
         Ok(Renderer {
-            pool,
+            pool: Some(pool),
             scratch: Mutex::new(Scratch::default()),
         })
     }
 
     /// The number of worker threads.
     pub fn threads(&self) -> usize {
-        self.pool.current_num_threads()
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
     /// Renders the encoded colour image.
@@ -249,7 +259,10 @@ impl Renderer {
         validate::scene(scene)?;
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let scratch: &mut Scratch = &mut guard;
-        Ok(self.pool.install(|| render_frame(scene, outputs, scratch)))
+        Ok(match &self.pool {
+            Some(pool) => pool.install(|| render_frame(scene, outputs, scratch)),
+            None => render_frame(scene, outputs, scratch),
+        })
     }
 }
 
