@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod aov;
+
 #[derive(Parser)]
 #[command(
     name = "litpipe",
@@ -27,6 +29,11 @@ enum Command {
         /// Output PNG file.
         #[arg(short, long, default_value = "render.png")]
         output: PathBuf,
+        /// Also write output variables, comma-separated: ambient, diffuse, specular, emission,
+        /// normal, position, depth, coverage, linear, light:K. Each goes to OUT-NAME.png (for
+        /// viewing) and OUT-NAME.pfm (the float values).
+        #[arg(long, value_delimiter = ',')]
+        aov: Vec<String>,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -162,6 +169,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     let command = cli.command.unwrap_or(Command::Render {
         scene: None,
         output: PathBuf::from("render.png"),
+        aov: Vec::new(),
         overrides: Overrides {
             shading: None,
             width: None,
@@ -176,12 +184,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Render {
             scene,
             output,
+            aov,
             overrides,
         } => {
+            let aovs = aov::parse(&aov).map_err(Failure)?;
             let scene = load(scene.as_deref(), &overrides)?;
             let frame = renderer(overrides.threads)?
-                .render(&scene)
+                .render_with(&scene, aov::outputs(&aovs))
                 .map_err(|e| Failure(e.to_string()))?;
+            aov::write_all(&aovs, &frame, &output, scene.render.encoding)?;
             litpipe_io::image::write_png(&output, frame.width, frame.height, &frame.color)?;
             Ok(())
         }

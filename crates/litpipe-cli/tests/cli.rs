@@ -1,4 +1,5 @@
 //! The command line as a user meets it: exit status, one clear error line, no partial files.
+#![allow(clippy::needless_range_loop)] // Parallel arrays read clearest by index.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -317,4 +318,77 @@ fn unwritable_output_is_an_error() {
         stderr.contains("no/such/dir/out.png") && stderr.contains("folder does not exist"),
         "{stderr}"
     );
+}
+
+fn read_pfm(path: &Path) -> (usize, usize, usize, Vec<f32>) {
+    let b = std::fs::read(path).unwrap();
+    let mut fields = Vec::new();
+    let mut start = 0;
+    for (i, &c) in b.iter().enumerate() {
+        if c == b'\n' {
+            fields.push(String::from_utf8_lossy(&b[start..i]).to_string());
+            start = i + 1;
+            if fields.len() == 3 {
+                break;
+            }
+        }
+    }
+    let channels = if fields[0] == "PF" { 3 } else { 1 };
+    let dims: Vec<usize> = fields[1].split(' ').map(|v| v.parse().unwrap()).collect();
+    let data = b[start..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    (dims[0], dims[1], channels, data)
+}
+
+#[test]
+fn aovs_are_written_and_add_up_to_the_linear_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!("{GOOD}\n[[lights]]\nkind = \"point\"\nposition = [1.0, 2.0, 3.0]\n");
+    std::fs::write(dir.path().join("s.toml"), scene).unwrap();
+    let out = litpipe(
+        &[
+            "render",
+            "s.toml",
+            "-o",
+            "o.png",
+            "--aov",
+            "emission,ambient,diffuse,specular,linear,light:0,normal,depth",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in [
+        "emission", "ambient", "diffuse", "specular", "linear", "light0", "normal", "depth",
+    ] {
+        assert!(
+            dir.path().join(format!("o-{name}.png")).exists(),
+            "{name}.png"
+        );
+    }
+    let parts: Vec<Vec<f32>> = ["emission", "ambient", "diffuse", "specular"]
+        .iter()
+        .map(|n| read_pfm(&dir.path().join(format!("o-{n}.pfm"))).3)
+        .collect();
+    let (w, h, c, linear) = read_pfm(&dir.path().join("o-linear.pfm"));
+    assert_eq!((w, h, c), (32, 24, 3));
+    let mut lit = 0;
+    for i in 0..linear.len() {
+        let sum: f32 = parts.iter().map(|p| p[i]).sum();
+        assert!((sum - linear[i]).abs() < 1e-5);
+        lit += usize::from(sum > 0.0);
+    }
+    assert!(lit > 100);
+    // With one light, its contribution is the whole diffuse + specular.
+    let light = read_pfm(&dir.path().join("o-light0.pfm")).3;
+    for i in 0..light.len() {
+        assert!((light[i] - parts[2][i] - parts[3][i]).abs() < 1e-5);
+    }
+    let (_, _, dc, _) = read_pfm(&dir.path().join("o-depth.pfm"));
+    assert_eq!(dc, 1);
 }

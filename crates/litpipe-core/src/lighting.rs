@@ -135,6 +135,53 @@ impl Terms {
     }
 }
 
+/// The equation's terms at one point plus the contribution of one chosen light, for arbitrary
+/// output variables. Linear in every part, so it interpolates like a colour.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// The four terms.
+    pub terms: Terms,
+    /// The diffuse plus specular contribution of the chosen light.
+    pub light: Vec3,
+}
+
+impl Sample {
+    /// `w.x a + w.y b + w.z c`, part by part.
+    #[inline]
+    pub fn blend(w: Vec3, a: &Sample, b: &Sample, c: &Sample) -> Sample {
+        let mix = |f: fn(&Sample) -> Vec3| w.x * f(a) + w.y * f(b) + w.z * f(c);
+        Sample {
+            terms: Terms {
+                emission: mix(|s| s.terms.emission),
+                ambient: mix(|s| s.terms.ambient),
+                diffuse: mix(|s| s.terms.diffuse),
+                specular: mix(|s| s.terms.specular),
+            },
+            light: mix(|s| s.light),
+        }
+    }
+}
+
+/// Evaluates the equation and keeps its terms and the contribution of light `chosen`.
+#[inline]
+pub fn illuminate_sample(
+    p: Vec3,
+    n: Vec3,
+    material: &Material,
+    ambient: Vec3,
+    lights: &[EyeLight],
+    model: &LightingModel,
+    chosen: Option<usize>,
+) -> Sample {
+    let mut light = Vec3::ZERO;
+    let terms = illuminate_with(p, n, material, ambient, lights, model, |i, d, s| {
+        if Some(i) == chosen {
+            light = d + s;
+        }
+    });
+    Sample { terms, light }
+}
+
 /// `f_att = 1 / (a + b d + c d^2)` (slide 10). Not clamped, as in OpenGL.
 #[inline]
 pub fn attenuation([a, b, c]: [f32; 3], d: f32) -> f32 {
@@ -208,6 +255,7 @@ pub fn illuminate_with(
         };
         if !l.is_finite() {
             // The light sits exactly on the surface point: no direction, no light.
+            per_light(i, Vec3::ZERO, Vec3::ZERO);
             continue;
         }
 

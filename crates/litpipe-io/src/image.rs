@@ -89,3 +89,51 @@ pub fn read_png(path: &Path) -> Result<(u32, u32, Vec<u8>), LoadError> {
     };
     Ok((info.width, info.height, rgb))
 }
+
+/// Writes a float image as PFM (Portable Float Map), atomically: `channels` is 1 (`Pf`) or 3
+/// (`PF`); `data` is row-major from the top row, as litpipe's frames are. PFM stores rows from
+/// the bottom, little-endian when the scale is negative.
+pub fn write_pfm(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: usize,
+    data: &[f32],
+) -> Result<(), LoadError> {
+    debug_assert!(channels == 1 || channels == 3);
+    debug_assert_eq!(data.len(), width as usize * height as usize * channels);
+    let magic = if channels == 3 { "PF" } else { "Pf" };
+    let mut bytes = format!("{magic}\n{width} {height}\n-1.0\n").into_bytes();
+    let row = width as usize * channels;
+    for y in (0..height as usize).rev() {
+        for v in &data[y * row..(y + 1) * row] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    write_atomically(path, &bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pfm_has_header_and_bottom_up_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.pfm");
+        write_pfm(&p, 1, 2, 1, &[1.0, 2.0]).unwrap();
+        let b = std::fs::read(&p).unwrap();
+        let header = b"Pf\n1 2\n-1.0\n";
+        assert_eq!(&b[..header.len()], header);
+        assert_eq!(&b[header.len()..header.len() + 4], &2.0f32.to_le_bytes());
+    }
+
+    #[test]
+    fn png_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.png");
+        let rgb = [1u8, 2, 3, 4, 5, 6];
+        write_png(&p, 2, 1, &rgb).unwrap();
+        assert_eq!(read_png(&p).unwrap(), (2, 1, rgb.to_vec()));
+    }
+}

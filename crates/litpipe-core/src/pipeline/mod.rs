@@ -33,10 +33,13 @@ pub(crate) struct FrameContext {
     pub ambient: Vec3,
     pub model: LightingModel,
     pub materials: Vec<Material>,
+    /// Whether the per-term images are wanted, and which light's contribution.
+    pub terms: bool,
+    pub chosen_light: Option<usize>,
 }
 
 impl FrameContext {
-    fn new(scene: &Scene) -> Self {
+    fn new(scene: &Scene, outputs: Outputs) -> Self {
         let settings = scene.render.clone();
         let eye_from_world = scene.camera.eye_from_world();
         let aspect = settings.width as f32 / settings.height as f32;
@@ -55,6 +58,8 @@ impl FrameContext {
                 attenuate_specular: settings.attenuate_specular,
             },
             materials: scene.objects.iter().map(|o| o.material).collect(),
+            terms: outputs.terms || outputs.light.is_some(),
+            chosen_light: outputs.light,
             settings,
         }
     }
@@ -74,6 +79,26 @@ pub struct Outputs {
     /// The shading normal per pixel, eye space, XYZ `f32`: the face normal for flat shading,
     /// the renormalised interpolated normal otherwise (0 where nothing was drawn).
     pub normal: bool,
+    /// The equation's terms as images: emission, ambient, diffuse and specular, unclamped RGB;
+    /// they add up to `linear`. Each is interpolated the way the shading mode interpolates.
+    pub terms: bool,
+    /// The diffuse plus specular contribution of light `K` (in scene order) as an image.
+    pub light: Option<usize>,
+}
+
+/// The equation's terms as unclamped RGB `f32` images (see [`Outputs::terms`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TermImages {
+    /// `E`.
+    pub emission: Vec<f32>,
+    /// `ka Oa Ia`.
+    pub ambient: Vec<f32>,
+    /// The diffuse terms of all lights.
+    pub diffuse: Vec<f32>,
+    /// The specular terms of all lights.
+    pub specular: Vec<f32>,
+    /// The chosen light's diffuse plus specular, if one was chosen.
+    pub light: Option<Vec<f32>>,
 }
 
 /// Counts of what a frame did.
@@ -106,6 +131,8 @@ pub struct Frame {
     pub position: Option<Vec<f32>>,
     /// Eye-space shading normals, if requested.
     pub normal: Option<Vec<f32>>,
+    /// The equation's terms, if requested.
+    pub terms: Option<TermImages>,
     /// What the frame did.
     pub stats: FrameStats,
 }
@@ -134,6 +161,7 @@ pub(crate) struct PixelOut {
     pub coverage: u32,
     pub position: Vec3,
     pub normal: Vec3,
+    pub sample: crate::lighting::Sample,
 }
 
 /// Raw pointers into a frame's planes, written by the tiles in parallel.
@@ -145,6 +173,8 @@ pub(crate) struct FrameTarget {
     coverage: *mut u32,
     position: *mut f32,
     normal: *mut f32,
+    /// Emission, ambient, diffuse, specular, chosen light.
+    terms: [*mut f32; 5],
 }
 
 // Safety: every tile writes a disjoint set of pixels (see `FrameTarget::write`).
@@ -176,6 +206,20 @@ impl FrameTarget {
                         .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
                 }
             }
+            let t = &px.sample.terms;
+            for (plane, v) in self.terms.iter().zip([
+                t.emission,
+                t.ambient,
+                t.diffuse,
+                t.specular,
+                px.sample.light,
+            ]) {
+                if !plane.is_null() {
+                    plane
+                        .add(3 * i)
+                        .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
+                }
+            }
             if !self.depth.is_null() {
                 *self.depth.add(i) = px.depth;
             }
@@ -192,6 +236,14 @@ pub enum RenderError {
     /// The scene has a value out of range.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// The requested light does not exist.
+    #[error("there is no light {index} to show: the scene has {n_lights} lights (counted from 0)")]
+    NoSuchLight {
+        /// The index asked for.
+        index: usize,
+        /// How many lights the scene has.
+        n_lights: usize,
+    },
     /// The thread pool could not be started.
     #[error("could not start {threads} rendering threads: {message}")]
     Threads {
@@ -257,6 +309,14 @@ impl Renderer {
     /// Renders the colour image and the extra `outputs`.
     pub fn render_with(&self, scene: &Scene, outputs: Outputs) -> Result<Frame, RenderError> {
         validate::scene(scene)?;
+        if let Some(index) = outputs.light
+            && index >= scene.lights.len()
+        {
+            return Err(RenderError::NoSuchLight {
+                index,
+                n_lights: scene.lights.len(),
+            });
+        }
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let scratch: &mut Scratch = &mut guard;
         Ok(match &self.pool {
@@ -268,7 +328,7 @@ impl Renderer {
 
 /// One frame, on the current rayon pool.
 fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame {
-    let ctx = FrameContext::new(scene);
+    let ctx = FrameContext::new(scene, outputs);
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let Scratch {
         vertices,
@@ -310,6 +370,13 @@ fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame
         coverage: outputs.coverage.then(|| vec![0; n_pixels]),
         position: outputs.position.then(|| vec![0.0; 3 * n_pixels]),
         normal: outputs.normal.then(|| vec![0.0; 3 * n_pixels]),
+        terms: ctx.terms.then(|| TermImages {
+            emission: vec![0.0; 3 * n_pixels],
+            ambient: vec![0.0; 3 * n_pixels],
+            diffuse: vec![0.0; 3 * n_pixels],
+            specular: vec![0.0; 3 * n_pixels],
+            light: outputs.light.map(|_| vec![0.0; 3 * n_pixels]),
+        }),
         stats: FrameStats {
             triangles: n_triangles,
             triangles_rasterized: chunks.iter().map(|c| c.tris.len()).sum(),
@@ -339,6 +406,18 @@ fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame
             .normal
             .as_mut()
             .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        terms: match frame.terms.as_mut() {
+            None => [std::ptr::null_mut(); 5],
+            Some(t) => [
+                t.emission.as_mut_ptr(),
+                t.ambient.as_mut_ptr(),
+                t.diffuse.as_mut_ptr(),
+                t.specular.as_mut_ptr(),
+                t.light
+                    .as_mut()
+                    .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+            ],
+        },
     };
     let inputs = shade::ShadeInputs {
         ctx: &ctx,

@@ -24,7 +24,7 @@
 use super::FrameContext;
 use super::clip::{self, ClipVertex};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
-use crate::lighting::illuminate;
+use crate::lighting::{Sample, illuminate_sample};
 use crate::normals::face_normal;
 use crate::scene::{Cull, Shading};
 use glam::{Vec2, Vec3, Vec4};
@@ -167,6 +167,8 @@ pub(crate) struct Chunk {
     pub tris: Vec<TriSetup>,
     /// Their tiles.
     pub bins: Bins,
+    /// Flat shading with term images: each triangle's terms, parallel to `tris`.
+    pub flat_samples: Vec<Sample>,
     /// (tile, local triangle) pairs before sorting; kept to reuse the memory.
     pairs: Vec<(u32, u16)>,
 }
@@ -182,6 +184,7 @@ pub(crate) fn setup_chunk(
     out: &mut Chunk,
 ) {
     out.tris.clear();
+    out.flat_samples.clear();
     out.pairs.clear();
     for t in range {
         let indices = triangles.indices[t];
@@ -203,9 +206,13 @@ pub(crate) fn setup_chunk(
                 return;
             };
             if ctx.settings.shading == Shading::Flat {
-                tri.flat_color = *flat_color.get_or_insert_with(|| {
+                let sample: Sample = *flat_color.get_or_insert_with(|| {
                     flat_shade(ctx, vertices, indices, object, tri.back_facing)
                 });
+                tri.flat_color = sample.terms.total();
+                if ctx.terms {
+                    out.flat_samples.push(sample);
+                }
             }
             let local = out.tris.len() as u16;
             bin_triangle(&tri, viewport, local, &mut out.pairs);
@@ -324,7 +331,7 @@ fn flat_shade(
     indices: [u32; 3],
     object: ObjectInfo,
     back_facing: bool,
-) -> Vec3 {
+) -> Sample {
     let p = indices.map(|i| vertices.eye_position[i as usize]);
     // (B - A) x (C - A) of the eye-space corners is the inverse-transpose normal up to the sign
     // of the model-view determinant.
@@ -336,13 +343,14 @@ fn flat_shade(
         n = -n;
     }
     let centroid = (p[0] + p[1] + p[2]) / 3.0;
-    illuminate(
+    illuminate_sample(
         centroid,
         n,
         &ctx.materials[object.material as usize],
         ctx.ambient,
         &ctx.lights,
         &ctx.model,
+        ctx.chosen_light,
     )
 }
 

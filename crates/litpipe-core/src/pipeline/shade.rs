@@ -18,7 +18,7 @@ use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut};
-use crate::lighting::illuminate;
+use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
 use glam::Vec3;
 
@@ -113,6 +113,45 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) 
     }
 }
 
+/// The equation's terms at pixel `(x, y)` of triangle `local` of `chunk`, interpolated as the
+/// shading mode interpolates colour (for term images).
+pub(crate) fn shade_sample(
+    inputs: &ShadeInputs,
+    chunk: &Chunk,
+    local: usize,
+    x: i32,
+    y: i32,
+) -> Sample {
+    let ctx = inputs.ctx;
+    let tri = &chunk.tris[local];
+    match ctx.settings.shading {
+        Shading::Flat => chunk.flat_samples[local],
+        Shading::Gouraud => {
+            let w = weights(tri, x, y, ctx.settings.interpolation);
+            let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+            let s = if tri.back_facing && ctx.settings.two_sided {
+                &inputs.vertices.sample_back
+            } else {
+                &inputs.vertices.sample_front
+            };
+            Sample::blend(w, &s[i0], &s[i1], &s[i2])
+        }
+        Shading::Phong => {
+            let (p, n) = geometry(inputs, tri, x, y);
+            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+            illuminate_sample(
+                p,
+                n,
+                &ctx.materials[object.material as usize],
+                ctx.ambient,
+                &ctx.lights,
+                &ctx.model,
+                ctx.chosen_light,
+            )
+        }
+    }
+}
+
 /// Shades every pixel of a rasterized tile and writes it to the frame.
 pub(crate) fn shade_tile(
     inputs: &ShadeInputs,
@@ -136,10 +175,19 @@ pub(crate) fn shade_tile(
                 coverage: buf.coverage[i],
                 position: Vec3::ZERO,
                 normal: Vec3::ZERO,
+                sample: Sample::default(),
             };
             if id != NO_TRIANGLE {
-                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                px.linear = shade_pixel(inputs, tri, x, y);
+                let chunk = &inputs.chunks[(id >> 16) as usize];
+                let local = (id & 0xffff) as usize;
+                let tri = &chunk.tris[local];
+                if inputs.ctx.terms {
+                    // One evaluation gives both the terms and the colour.
+                    px.sample = shade_sample(inputs, chunk, local, x, y);
+                    px.linear = px.sample.terms.total();
+                } else {
+                    px.linear = shade_pixel(inputs, tri, x, y);
+                }
                 px.bytes = super::output::encode(px.linear, encoding);
                 px.depth = buf.depth[i];
                 if outputs.position || outputs.normal {

@@ -9,7 +9,7 @@
 //! see a single flat array of triangles in submission order.
 
 use super::FrameContext;
-use crate::lighting::illuminate;
+use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Scene, Shading};
 use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
@@ -31,6 +31,9 @@ pub(crate) struct VertexStream {
     pub color_front: Vec<Vec3>,
     /// Gouraud with two-sided lighting: the unclamped intensity with `-N` (back faces).
     pub color_back: Vec<Vec3>,
+    /// Gouraud with term images: the terms with `N`, then (two-sided) with `-N`.
+    pub sample_front: Vec<Sample>,
+    pub sample_back: Vec<Sample>,
 }
 
 /// Every object's triangles with global vertex indices, in submission order.
@@ -71,6 +74,14 @@ pub(crate) fn run(
     resize_zeroed(&mut vertices.eye_normal, n_vertices);
     vertices.color_front.clear();
     vertices.color_back.clear();
+    vertices.sample_front.clear();
+    vertices.sample_back.clear();
+    if gouraud && ctx.terms {
+        vertices.sample_front.resize(n_vertices, Sample::default());
+    }
+    if two_sided_gouraud && ctx.terms {
+        vertices.sample_back.resize(n_vertices, Sample::default());
+    }
     if gouraud {
         vertices.color_front.resize(n_vertices, Vec3::ZERO);
     }
@@ -140,6 +151,27 @@ pub(crate) fn run(
                         *c = light(chunk * VERTEX_CHUNK + k, 1.0);
                     }
                 });
+            if ctx.terms {
+                let sample = |k: usize, sign: f32| {
+                    illuminate_sample(
+                        eye_p[k],
+                        sign * eye_n[k],
+                        material,
+                        ctx.ambient,
+                        &ctx.lights,
+                        &ctx.model,
+                        ctx.chosen_light,
+                    )
+                };
+                for (k, out) in vertices.sample_front[range.clone()].iter_mut().enumerate() {
+                    *out = sample(k, 1.0);
+                }
+                if two_sided_gouraud {
+                    for (k, out) in vertices.sample_back[range.clone()].iter_mut().enumerate() {
+                        *out = sample(k, -1.0);
+                    }
+                }
+            }
             if two_sided_gouraud {
                 vertices.color_back[range.clone()]
                     .par_chunks_mut(VERTEX_CHUNK)

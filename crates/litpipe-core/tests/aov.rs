@@ -1,0 +1,165 @@
+//! Term images: emission + ambient + diffuse + specular is the unclamped image, and the
+#![allow(clippy::needless_range_loop)] // Parallel arrays read clearest by index.
+//! per-light images add up to diffuse + specular.
+
+mod common;
+use common::*;
+use litpipe::glam::Vec3;
+use litpipe::primitives::Primitive;
+use litpipe::scene::*;
+use litpipe::{Outputs, RenderError, Renderer};
+
+fn lit_scene(shading: Shading) -> Scene {
+    let mesh = litpipe::normals::apply(
+        Primitive::Sphere {
+            radius: 1.0,
+            segments: 24,
+            rings: 12,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
+    let material = Material {
+        emission: Vec3::new(0.05, 0.0, 0.02),
+        ..Material::from_color(Vec3::new(0.7, 0.5, 0.3))
+    };
+    let lights = vec![
+        Light {
+            kind: LightKind::Point {
+                position: Vec3::new(2.0, 2.0, 3.0),
+                attenuation: [1.0, 0.1, 0.02],
+            },
+            diffuse: Vec3::ONE,
+            specular: Vec3::ONE,
+        },
+        Light {
+            kind: LightKind::Directional {
+                direction: Vec3::new(1.0, -0.5, -1.0),
+            },
+            diffuse: Vec3::new(0.3, 0.3, 0.5),
+            specular: Vec3::splat(0.5),
+        },
+    ];
+    let mut r = settings(96, 80, shading);
+    r.cull = Cull::Back;
+    scene(
+        r,
+        ortho_camera(2.4),
+        vec![object(mesh, material)],
+        lights,
+        Vec3::splat(0.25),
+    )
+}
+
+#[test]
+fn terms_add_up_to_the_unclamped_image_in_every_mode() {
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let s = lit_scene(shading);
+        let f = render(
+            &s,
+            2,
+            Outputs {
+                linear: true,
+                terms: true,
+                ..Outputs::default()
+            },
+        );
+        let t = f.terms.as_ref().unwrap();
+        let linear = f.linear.as_ref().unwrap();
+        let mut lit = 0;
+        for i in 0..linear.len() {
+            let sum = t.emission[i] + t.ambient[i] + t.diffuse[i] + t.specular[i];
+            let covered = sum != 0.0;
+            if covered {
+                lit += 1;
+                assert!(
+                    (sum - linear[i]).abs() < 1e-5,
+                    "{shading:?} value {i}: {sum} vs {}",
+                    linear[i]
+                );
+            }
+        }
+        assert!(lit > 3000, "{shading:?}: {lit} values on the sphere");
+        // And the bytes of the colour image are those of the unclamped image, clamped.
+        let plain = render(&s, 1, Outputs::default());
+        let diff = plain
+            .color
+            .iter()
+            .zip(&f.color)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap();
+        assert!(
+            diff <= 1,
+            "{shading:?}: images with and without terms differ by {diff}"
+        );
+    }
+}
+
+#[test]
+fn light_images_add_up_to_diffuse_plus_specular() {
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let s = lit_scene(shading);
+        let per_light: Vec<Vec<f32>> = (0..2)
+            .map(|k| {
+                render(
+                    &s,
+                    2,
+                    Outputs {
+                        terms: true,
+                        light: Some(k),
+                        ..Outputs::default()
+                    },
+                )
+                .terms
+                .unwrap()
+                .light
+                .unwrap()
+            })
+            .collect();
+        let all = render(
+            &s,
+            2,
+            Outputs {
+                terms: true,
+                ..Outputs::default()
+            },
+        )
+        .terms
+        .unwrap();
+        for i in 0..all.diffuse.len() {
+            let sum = per_light[0][i] + per_light[1][i];
+            assert!(
+                (sum - (all.diffuse[i] + all.specular[i])).abs() < 1e-5,
+                "{shading:?} value {i}"
+            );
+        }
+        assert!(per_light[0].iter().any(|&v| v > 0.1) && per_light[1].iter().any(|&v| v > 0.1));
+    }
+}
+
+#[test]
+fn asking_for_a_missing_light_is_an_error() {
+    let s = lit_scene(Shading::Phong);
+    let e = Renderer::new(1)
+        .unwrap()
+        .render_with(
+            &s,
+            Outputs {
+                light: Some(2),
+                ..Outputs::default()
+            },
+        )
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        RenderError::NoSuchLight {
+            index: 2,
+            n_lights: 2
+        }
+    ));
+    assert_eq!(
+        e.to_string(),
+        "there is no light 2 to show: the scene has 2 lights (counted from 0)"
+    );
+}
