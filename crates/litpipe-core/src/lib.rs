@@ -2,16 +2,16 @@
 //!
 //! The pipeline, in order (each stage is a module of [`pipeline`]):
 //!
-//! 1. [`pipeline::vertex`]: model-view and projection transforms; eye-space positions and
+//! 1. `pipeline::vertex`: model-view and projection transforms; eye-space positions and
 //!    normals (normals by the inverse transpose); for Gouraud shading, the illumination
 //!    equation at every vertex.
-//! 2. [`pipeline::clip`]: outcodes, trivial reject, homogeneous clipping against the near and
+//! 2. `pipeline::clip`: outcodes, trivial reject, homogeneous clipping against the near and
 //!    far planes and, for triangles that leave it, the guard band.
-//! 3. [`pipeline::setup`]: perspective divide, viewport, snapping to 16.8 fixed point, culling,
+//! 3. `pipeline::setup`: perspective divide, viewport, snapping to 16.8 fixed point, culling,
 //!    edge functions with the top-left rule, depth planes; binning into 64x64 tiles.
-//! 4. [`pipeline::raster`]: per tile, in submission order, coverage and the depth test into a
+//! 4. `pipeline::raster`: per tile, in submission order, coverage and the depth test into a
 //!    visibility buffer (nearest triangle per pixel).
-//! 5. [`pipeline::shade`]: per visible pixel, flat, Gouraud or Phong shading with the
+//! 5. `pipeline::shade`: per visible pixel, flat, Gouraud or Phong shading with the
 //!    [`lighting`] equation.
 //! 6. [`pipeline::output`]: clamping and linear or sRGB encoding into bytes.
 //!
