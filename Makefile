@@ -1,9 +1,9 @@
 # One command runs every check: `make test`. CI (.ci/run) calls exactly this.
 CARGO ?= cargo
 
-.PHONY: test check fmt lint unit render doc
+.PHONY: test check fmt lint unit render doc browser
 
-test: fmt lint unit doc
+test: fmt lint unit doc browser
 
 fmt:
 	$(CARGO) fmt --all -- --check
@@ -16,6 +16,11 @@ unit:
 
 doc:
 	RUSTDOCFLAGS=-Dwarnings $(CARGO) doc --workspace --no-deps
+
+# The browser page in headless Chromium against native renders (installs chromium and
+# playwright-core if missing).
+browser:
+	bash scripts/test-browser.sh
 
 # Renders the default scene (the lecture's room) to render.png.
 render:

@@ -1,0 +1,211 @@
+//! The session behind the page, natively: parameters, views, objects and the C ABI.
+
+use litpipe_wasm::meshes::{ObjectKind, parse_obj, t_junction};
+use litpipe_wasm::{Params, Session, View};
+
+fn session(params: &str) -> Session {
+    let mut s = Session::new().expect("a renderer");
+    s.params.apply("width=64;height=64").unwrap();
+    s.params.apply(params).unwrap();
+    s
+}
+
+fn render(params: &str) -> Vec<u8> {
+    let mut s = session(params);
+    s.render().unwrap();
+    assert_eq!(s.size(), (64, 64));
+    s.rgba().to_vec()
+}
+
+fn covered(rgba: &[u8]) -> usize {
+    let bg = [rgba[0], rgba[1], rgba[2]];
+    rgba.chunks_exact(4).filter(|p| p[..3] != bg).count()
+}
+
+#[test]
+fn parameters_parse_and_reject_bad_values() {
+    let mut p = Params::default();
+    p.apply("shading=gouraud; ks=0.25\nlight=1,2,3;view=specular;object=torus")
+        .unwrap();
+    assert_eq!(p.ks, 0.25);
+    assert_eq!(p.light.to_array(), [1.0, 2.0, 3.0]);
+    assert_eq!(p.view, View::Specular);
+    assert_eq!(p.object, ObjectKind::Torus);
+    for (bad, message) in [
+        (
+            "shading=toon",
+            "shading must be one of flat, gouraud, phong",
+        ),
+        ("ks=-1", "ks must be from 0 to 10"),
+        ("ks=abc", "ks must be a number"),
+        ("attenuation=0,0,0", "must not all be 0"),
+        ("light=1,2", "three numbers"),
+        ("colour=1,1,1", "unknown parameter \"colour\""),
+        ("width", "is not key=value"),
+        ("pitch=95", "pitch must be from -89 to 89"),
+    ] {
+        let err = Params::default().apply(bad).unwrap_err();
+        assert!(err.contains(message), "{bad}: {err}");
+    }
+}
+
+#[test]
+fn every_object_renders() {
+    for (name, kind) in ObjectKind::ALL {
+        if kind == ObjectKind::Obj {
+            continue;
+        }
+        let rgba = render(&format!("object={name}"));
+        assert!(
+            covered(&rgba) > 300,
+            "{name} covers {} pixels",
+            covered(&rgba)
+        );
+    }
+}
+
+#[test]
+fn ambient_diffuse_and_specular_add_up_to_the_image() {
+    for shading in ["flat", "gouraud", "phong"] {
+        let base = format!("shading={shading};light2=1");
+        let color = render(&format!("{base};view=color"));
+        let terms: Vec<Vec<u8>> = ["ambient", "diffuse", "specular"]
+            .iter()
+            .map(|v| render(&format!("{base};view={v}")))
+            .collect();
+        let bg = [color[0], color[1], color[2]];
+        let mut checked = 0;
+        for (i, px) in color.chunks_exact(4).enumerate() {
+            if px[..3] == bg {
+                continue;
+            }
+            for c in 0..3 {
+                let sum: u32 = terms.iter().map(|t| u32::from(t[4 * i + c])).sum();
+                if px[c] < 250 && sum < 250 {
+                    // Each term is rounded to a byte on its own.
+                    assert!(sum.abs_diff(u32::from(px[c])) <= 2, "{shading}: pixel {i}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{shading}: {checked} channels compared");
+    }
+}
+
+#[test]
+fn gouraud_misses_a_highlight_inside_a_face() {
+    let preset = "object=sphere_coarse;ks=0.9;n=200;yaw=5;pitch=0;distance=4.2;\
+                  light=1.2679,0,2.7189;width=128;height=128";
+    let peak = |shading: &str| {
+        let mut s = session(&format!("{preset};shading={shading}"));
+        s.render().unwrap();
+        s.rgba().chunks_exact(4).map(|p| p[1]).max().unwrap()
+    };
+    let (gouraud, phong) = (peak("gouraud"), peak("phong"));
+    assert!(phong > gouraud + 60, "gouraud {gouraud}, phong {phong}");
+}
+
+#[test]
+fn normal_depth_and_checker_views_differ_from_the_image() {
+    let color = render("view=color");
+    for view in ["normal", "depth", "checker"] {
+        let other = render(&format!("view={view}"));
+        assert_eq!(
+            covered(&other),
+            covered(&color),
+            "{view} covers the same pixels"
+        );
+        assert_ne!(other, color, "{view}");
+    }
+}
+
+#[test]
+fn screen_space_interpolation_bends_the_checker() {
+    let plane = "object=plane;view=checker;pitch=16;yaw=30;distance=2.1";
+    let perspective = render(&format!("{plane};interpolation=perspective"));
+    let screen = render(&format!("{plane};interpolation=screen"));
+    let differing = perspective
+        .chunks_exact(4)
+        .zip(screen.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing > 100, "{differing} pixels differ");
+}
+
+#[test]
+fn the_t_junction_patch_has_t_vertices_on_lower_edges() {
+    let mesh = t_junction();
+    let p = mesh.positions();
+    // A T-vertex: used by upper triangles, on the segment between two lower-row vertices, and
+    // a vertex of no triangle that has a corner at y = -1.
+    let lower: Vec<[u32; 3]> = mesh
+        .triangles()
+        .iter()
+        .copied()
+        .filter(|t| t.iter().any(|&i| p[i as usize].y == -1.0))
+        .collect();
+    let t_vertices = (0..p.len() as u32)
+        .filter(|&v| p[v as usize].y == 0.0)
+        .filter(|&v| !lower.iter().any(|t| t.contains(&v)))
+        .count();
+    assert_eq!(t_vertices, 4);
+    assert!(mesh.has_normals());
+}
+
+#[test]
+fn obj_files_load_and_bad_ones_are_errors() {
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    assert_eq!(parse_obj(quad).unwrap().triangles().len(), 2);
+    assert!(parse_obj("v 0 0 0\n").unwrap_err().contains("no faces"));
+    assert!(parse_obj("v 0 0 0\nf 1 2 9\n").is_err());
+
+    let mut s = session("object=obj");
+    assert!(s.render().unwrap_err().contains("no OBJ file"));
+    s.load_obj(quad).unwrap();
+    s.params.apply("yaw=0;pitch=0").unwrap();
+    s.render().unwrap();
+    assert!(covered(s.rgba()) > 500);
+}
+
+#[test]
+fn the_c_abi_round_trips() {
+    use litpipe_wasm::*;
+    let text = |s: &str| {
+        let p = lp_alloc(s.len());
+        // Safety: p has s.len() writable bytes.
+        unsafe { std::ptr::copy_nonoverlapping(s.as_ptr(), p, s.len()) };
+        p
+    };
+    // Safety: every pointer comes from the functions above and lives until freed.
+    unsafe {
+        let s = lp_session_new();
+        assert!(!s.is_null());
+        assert_eq!(lp_width(s), 0);
+        let good = "width=32;height=16;object=cube";
+        let p = text(good);
+        assert_eq!(lp_set(s, p, good.len()), 0);
+        lp_free(p, good.len());
+        assert_eq!(lp_render(s), 0);
+        assert_eq!((lp_width(s), lp_height(s), lp_triangles(s)), (32, 16, 12));
+        let pixels = std::slice::from_raw_parts(lp_pixels(s), 4 * 32 * 16);
+        assert!(pixels.chunks_exact(4).all(|p| p[3] == 255));
+
+        let bad = "ks=oops";
+        let p = text(bad);
+        assert_eq!(lp_set(s, p, bad.len()), -1);
+        lp_free(p, bad.len());
+        let error = std::slice::from_raw_parts(lp_error_ptr(s), lp_error_len(s));
+        assert_eq!(
+            std::str::from_utf8(error).unwrap(),
+            "ks must be a number, not \"oops\""
+        );
+
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let p = text(obj);
+        assert_eq!(lp_load_obj(s, p, obj.len()), 0);
+        lp_free(p, obj.len());
+        assert_eq!(lp_render(s), 0);
+        assert_eq!(lp_triangles(s), 1);
+        lp_session_free(s);
+    }
+}
