@@ -24,6 +24,7 @@
 
 #![warn(missing_docs)]
 
+pub mod lanes;
 pub mod lighting;
 pub mod mesh;
 pub mod normals;

@@ -18,6 +18,7 @@
 //! `n` the surface normal, `l` towards the light, `v` towards the eye, `r = 2 n (n . l) - l` the
 //! mirror direction of `l` (slide 14), `h = normalize(l + v)` Blinn's half vector.
 
+use crate::lanes::{Real, V3};
 use crate::scene::{LightKind, Material, SpecularModel, Viewer};
 use glam::{Mat4, Vec3};
 
@@ -184,8 +185,8 @@ pub fn illuminate_sample(
 
 /// `f_att = 1 / (a + b d + c d^2)` (slide 10). Not clamped, as in OpenGL.
 #[inline]
-pub fn attenuation([a, b, c]: [f32; 3], d: f32) -> f32 {
-    1.0 / (a + d * (b + d * c))
+pub fn attenuation(abc: [f32; 3], d: f32) -> f32 {
+    attenuation_lanes(abc, d)
 }
 
 /// The mirror direction `R = 2 N (N . L) - L` (slide 14).
@@ -194,7 +195,176 @@ pub fn reflect(n: Vec3, l: Vec3) -> Vec3 {
     2.0 * n.dot(l) * n - l
 }
 
-/// Evaluates the equation at eye-space point `p` with unit normal `n`.
+/// A material with one value per lane (see [`crate::lanes`]).
+#[derive(Debug, Clone, Copy)]
+pub struct LaneMaterial<R> {
+    /// `Oa`.
+    pub ambient_color: V3<R>,
+    /// `Od`.
+    pub diffuse_color: V3<R>,
+    /// `Os`.
+    pub specular_color: V3<R>,
+    /// `E`.
+    pub emission: V3<R>,
+    /// `ka`.
+    pub ka: R,
+    /// `kd`.
+    pub kd: R,
+    /// `ks`.
+    pub ks: R,
+    /// `n`.
+    pub shininess: R,
+}
+
+impl From<&Material> for LaneMaterial<f32> {
+    #[inline(always)]
+    fn from(m: &Material) -> Self {
+        LaneMaterial {
+            ambient_color: m.ambient_color.into(),
+            diffuse_color: m.diffuse_color.into(),
+            specular_color: m.specular_color.into(),
+            emission: m.emission.into(),
+            ka: m.ka,
+            kd: m.kd,
+            ks: m.ks,
+            shininess: m.shininess,
+        }
+    }
+}
+
+/// [`Terms`] with one value per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneTerms<R> {
+    /// `E`.
+    pub emission: V3<R>,
+    /// `ka Oa Ia`.
+    pub ambient: V3<R>,
+    /// Sum of the lights' diffuse terms.
+    pub diffuse: V3<R>,
+    /// Sum of the lights' specular terms.
+    pub specular: V3<R>,
+}
+
+impl<R: Real> LaneTerms<R> {
+    /// `I = E + ambient + diffuse + specular`.
+    #[inline(always)]
+    pub fn total(&self) -> V3<R> {
+        self.emission + self.ambient + self.diffuse + self.specular
+    }
+}
+
+/// `v` where `c > 0`, else zero, per lane.
+#[inline(always)]
+fn where_positive<R: Real>(c: R, v: V3<R>) -> V3<R> {
+    V3 {
+        x: R::where_positive(c, v.x),
+        y: R::where_positive(c, v.y),
+        z: R::where_positive(c, v.z),
+    }
+}
+
+/// The equation, for one point per lane: eye-space points `p` with unit normals `n`.
+///
+/// This is the one implementation; [`illuminate_with`] is it with one lane. Branches are
+/// written as per-lane selections so that every lane does the same operations.
+/// `per_light(i, diffuse, specular)` receives each light's two terms after attenuation.
+#[inline(always)]
+pub fn illuminate_lanes<R: Real>(
+    p: V3<R>,
+    n: V3<R>,
+    m: &LaneMaterial<R>,
+    ambient: Vec3,
+    lights: &[EyeLight],
+    model: &LightingModel,
+    mut per_light: impl FnMut(usize, V3<R>, V3<R>),
+) -> LaneTerms<R> {
+    let one = R::splat(1.0);
+    let zero = R::splat(0.0);
+    // The viewer: towards the eye at the eye-space origin, or the +Z axis (slides 12-14, 25).
+    let v = match model.viewer {
+        Viewer::Local => (-p).normalize_or_zero(),
+        Viewer::Infinite => V3::splat(Vec3::Z),
+    };
+
+    let mut terms = LaneTerms {
+        emission: m.emission,
+        // Ambient: I = Ia ka Oa (slides 6 and 16).
+        ambient: m.ambient_color * m.ka * V3::splat(ambient),
+        diffuse: V3::splat(Vec3::ZERO),
+        specular: V3::splat(Vec3::ZERO),
+    };
+
+    for (i, light) in lights.iter().enumerate() {
+        // l towards the light; f_att from the distance d (slide 10); the spot cone as in
+        // OpenGL. `present` is 0 where the light sits exactly on the point (no direction).
+        let (l, f_att, spot, present) = match light.geometry {
+            EyeGeometry::Directional { l } => (V3::splat(l), one, one, one),
+            EyeGeometry::Point {
+                position,
+                attenuation: abc,
+            } => {
+                let to_light = V3::splat(position) - p;
+                let d = to_light.length();
+                (to_light / d, attenuation_lanes(abc, d), one, d)
+            }
+            EyeGeometry::Spot {
+                position,
+                axis,
+                cos_cutoff,
+                exponent,
+                attenuation: abc,
+            } => {
+                let to_light = V3::splat(position) - p;
+                let d = to_light.length();
+                let l = to_light / d;
+                let cos_axis = (-l).dot(V3::splat(axis));
+                let spot = R::where_ge(
+                    cos_axis,
+                    R::splat(cos_cutoff),
+                    cos_axis.max(zero).powf(R::splat(exponent)),
+                );
+                (l, attenuation_lanes(abc, d), spot, d)
+            }
+        };
+
+        // Diffuse: I = Ip kd Od (N . L), none for light from behind (slides 8, 16). By the
+        // contract the specular term is 0 there too, so `lit` masks both.
+        let n_dot_l = n.dot(l);
+        let lit = R::where_positive(present, n_dot_l);
+        let diffuse = where_positive(
+            lit,
+            m.diffuse_color * V3::splat(light.diffuse) * (f_att * spot * m.kd * n_dot_l),
+        );
+
+        // Specular: I = Ip ks Os cos^n(alpha), cos(alpha) = R . V with R = 2 N (N . L) - L
+        // (slides 13-14), or N . H with H = normalize(L + V) (Blinn 1977).
+        let cos_alpha = match model.specular {
+            SpecularModel::Phong => (n * (R::splat(2.0) * n_dot_l) - l).dot(v),
+            SpecularModel::Blinn => n.dot((l + v).normalize_or_zero()),
+        };
+        let specular_att = if model.attenuate_specular { f_att } else { one };
+        let specular = where_positive(
+            lit,
+            m.specular_color
+                * V3::splat(light.specular)
+                * (specular_att * spot * m.ks * cos_alpha.max(zero).powf(m.shininess)),
+        );
+
+        per_light(i, diffuse, specular);
+        terms.diffuse = terms.diffuse + diffuse;
+        terms.specular = terms.specular + specular;
+    }
+    terms
+}
+
+/// [`attenuation`] per lane.
+#[inline(always)]
+fn attenuation_lanes<R: Real>([a, b, c]: [f32; 3], d: R) -> R {
+    R::splat(1.0) / (R::splat(a) + d * (R::splat(b) + d * R::splat(c)))
+}
+
+/// Evaluates the equation at eye-space point `p` with unit normal `n`: [`illuminate_lanes`]
+/// with one lane.
 ///
 /// `per_light(i, diffuse, specular)` receives each light's two terms after attenuation, for
 /// arbitrary output variables; pass `|_, _, _| {}` when they are not needed (it inlines away).
@@ -208,83 +378,21 @@ pub fn illuminate_with(
     model: &LightingModel,
     mut per_light: impl FnMut(usize, Vec3, Vec3),
 ) -> Terms {
-    // The viewer: towards the eye at the eye-space origin, or the +Z axis (slides 12-14, 25).
-    let v = match model.viewer {
-        Viewer::Local => (-p).normalize_or_zero(),
-        Viewer::Infinite => Vec3::Z,
-    };
-
-    let mut terms = Terms {
-        emission: material.emission,
-        // Ambient: I = Ia ka Oa (slides 6 and 16).
-        ambient: material.ka * material.ambient_color * ambient,
-        diffuse: Vec3::ZERO,
-        specular: Vec3::ZERO,
-    };
-
-    for (i, light) in lights.iter().enumerate() {
-        // l towards the light; f_att from the distance d (slide 10); spot cone as in OpenGL.
-        let (l, f_att, spot) = match light.geometry {
-            EyeGeometry::Directional { l } => (l, 1.0, 1.0),
-            EyeGeometry::Point {
-                position,
-                attenuation: abc,
-            } => {
-                let to_light = position - p;
-                let d = to_light.length();
-                (to_light / d, attenuation(abc, d), 1.0)
-            }
-            EyeGeometry::Spot {
-                position,
-                axis,
-                cos_cutoff,
-                exponent,
-                attenuation: abc,
-            } => {
-                let to_light = position - p;
-                let d = to_light.length();
-                let l = to_light / d;
-                let cos_axis = (-l).dot(axis);
-                let spot = if cos_axis >= cos_cutoff {
-                    cos_axis.max(0.0).powf(exponent)
-                } else {
-                    0.0
-                };
-                (l, attenuation(abc, d), spot)
-            }
-        };
-        if !l.is_finite() {
-            // The light sits exactly on the surface point: no direction, no light.
-            per_light(i, Vec3::ZERO, Vec3::ZERO);
-            continue;
-        }
-
-        // Diffuse: I = Ip kd Od (N . L), clamped at 0 for light from behind (slides 8, 16).
-        let n_dot_l = n.dot(l);
-        if n_dot_l <= 0.0 {
-            // No diffuse and, by the contract, no specular from a light behind the surface.
-            per_light(i, Vec3::ZERO, Vec3::ZERO);
-            continue;
-        }
-        let diffuse =
-            (f_att * spot * material.kd * n_dot_l) * material.diffuse_color * light.diffuse;
-
-        // Specular: I = Ip ks Os cos^n(alpha), cos(alpha) = R . V (slides 13-14), or N . H.
-        let cos_alpha = match model.specular {
-            SpecularModel::Phong => reflect(n, l).dot(v),
-            SpecularModel::Blinn => n.dot((l + v).normalize_or_zero()),
-        };
-        let specular_att = if model.attenuate_specular { f_att } else { 1.0 };
-        let specular =
-            (specular_att * spot * material.ks * cos_alpha.max(0.0).powf(material.shininess))
-                * material.specular_color
-                * light.specular;
-
-        per_light(i, diffuse, specular);
-        terms.diffuse += diffuse;
-        terms.specular += specular;
+    let t = illuminate_lanes::<f32>(
+        p.into(),
+        n.into(),
+        &material.into(),
+        ambient,
+        lights,
+        model,
+        |i, d, s| per_light(i, d.into(), s.into()),
+    );
+    Terms {
+        emission: t.emission.into(),
+        ambient: t.ambient.into(),
+        diffuse: t.diffuse.into(),
+        specular: t.specular.into(),
     }
-    terms
 }
 
 /// Evaluates the equation at eye-space point `p` with unit normal `n` and returns the unclamped

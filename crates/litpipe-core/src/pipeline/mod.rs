@@ -101,6 +101,13 @@ pub struct TermImages {
     pub light: Option<Vec<f32>>,
 }
 
+impl Outputs {
+    /// Whether nothing but the encoded colour is asked for.
+    pub fn wants_only_color(&self) -> bool {
+        *self == Outputs::default()
+    }
+}
+
 /// Counts of what a frame did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct FrameStats {
@@ -182,6 +189,17 @@ unsafe impl Sync for FrameTarget {}
 unsafe impl Send for FrameTarget {}
 
 impl FrameTarget {
+    /// The colour bytes of pixels `x..x + n` of row `y`.
+    ///
+    /// # Safety
+    /// The pixels must be inside the image, and no other thread may access them while the
+    /// slice lives.
+    #[inline]
+    pub unsafe fn color_row(&self, y: usize, x: usize, n: usize) -> &mut [u8] {
+        // Safety: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts_mut(self.color.add(3 * (y * self.width + x)), 3 * n) }
+    }
+
     /// Writes pixel `(x, y)` to every plane the frame has.
     ///
     /// # Safety

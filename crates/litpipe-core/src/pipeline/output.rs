@@ -22,7 +22,9 @@ pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
         Encoding::Linear => v,
         Encoding::Srgb => srgb_from_linear(v),
     };
-    (v * 255.0).round() as u8
+    // `v >= 0`, so adding one half and truncating rounds half away from zero, like
+    // `f32::round`, without the libm call `round` becomes on baseline x86-64.
+    (v * 255.0 + 0.5) as u8
 }
 
 /// A colour's three bytes.

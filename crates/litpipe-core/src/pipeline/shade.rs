@@ -160,6 +160,10 @@ pub(crate) fn shade_tile(
     target: &FrameTarget,
     outputs: Outputs,
 ) {
+    if outputs.wants_only_color() && !inputs.ctx.terms {
+        shade_tile_color(inputs, rect, buf, target);
+        return;
+    }
     let encoding = inputs.ctx.settings.encoding;
     let background = inputs.ctx.settings.background;
     let background_bytes = super::output::encode(background, encoding);
@@ -197,6 +201,51 @@ pub(crate) fn shade_tile(
             // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y`
             // lie inside the image (`rect` is clamped to it).
             unsafe { target.write(x as usize, y as usize, &px) };
+        }
+    }
+}
+
+/// The common case: only the encoded colour is wanted. The same shading as [`shade_tile`],
+/// written straight into the frame's rows; background pixels are a copy, flat-shaded pixels
+/// the triangle's colour encoded once.
+fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target: &FrameTarget) {
+    let encoding = inputs.ctx.settings.encoding;
+    let flat = inputs.ctx.settings.shading == Shading::Flat;
+    let background = super::output::encode(inputs.ctx.settings.background, encoding);
+    let width = (rect[2] - rect[0] + 1) as usize;
+    // One tile row of background, copied wholesale over runs of uncovered pixels.
+    let mut background_row = [0u8; 3 * TILE as usize];
+    for px in background_row.chunks_exact_mut(3) {
+        px.copy_from_slice(&background);
+    }
+    // The last triangle seen and its encoded flat colour: neighbours mostly share triangles.
+    let mut last: (u32, [u8; 3]) = (NO_TRIANGLE, background);
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        let ids = &buf.id[start..start + width];
+        // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
+        // and `rect` lies inside the image.
+        let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
+        let mut k = 0;
+        while k < width {
+            if ids[k] == NO_TRIANGLE {
+                let run = ids[k..].iter().take_while(|&&id| id == NO_TRIANGLE).count();
+                row[3 * k..3 * (k + run)].copy_from_slice(&background_row[..3 * run]);
+                k += run;
+                continue;
+            }
+            let id = ids[k];
+            let bytes = if flat && id == last.0 {
+                last.1
+            } else {
+                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                let c = shade_pixel(inputs, tri, rect[0] + k as i32, y);
+                let bytes = super::output::encode(c, encoding);
+                last = (id, bytes);
+                bytes
+            };
+            row[3 * k..3 * k + 3].copy_from_slice(&bytes);
+            k += 1;
         }
     }
 }
