@@ -71,11 +71,7 @@ macro_rules! lanewise {
             type Output = F32x8;
             #[inline(always)]
             fn $fn(self, o: F32x8) -> F32x8 {
-                let mut r = [0.0; 8];
-                for i in 0..8 {
-                    r[i] = self.0[i] $op o.0[i];
-                }
-                F32x8(r)
+                F32x8(std::array::from_fn(|i| self.0[i] $op o.0[i]))
             }
         }
     };
@@ -100,11 +96,7 @@ impl Real for F32x8 {
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        let mut r = [0.0; 8];
-        for i in 0..8 {
-            r[i] = f32::max(self.0[i], o.0[i]);
-        }
-        F32x8(r)
+        F32x8(std::array::from_fn(|i| f32::max(self.0[i], o.0[i])))
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -112,27 +104,19 @@ impl Real for F32x8 {
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        let mut r = [0.0; 8];
-        for i in 0..8 {
-            r[i] = f32::powf(self.0[i], e.0[i]);
-        }
-        F32x8(r)
+        F32x8(std::array::from_fn(|i| f32::powf(self.0[i], e.0[i])))
     }
     #[inline(always)]
     fn where_positive(c: Self, a: Self) -> Self {
-        let mut r = [0.0; 8];
-        for i in 0..8 {
-            r[i] = if c.0[i] > 0.0 { a.0[i] } else { 0.0 };
-        }
-        F32x8(r)
+        F32x8(std::array::from_fn(
+            |i| if c.0[i] > 0.0 { a.0[i] } else { 0.0 },
+        ))
     }
     #[inline(always)]
     fn where_ge(x: Self, y: Self, a: Self) -> Self {
-        let mut r = [0.0; 8];
-        for i in 0..8 {
-            r[i] = if x.0[i] >= y.0[i] { a.0[i] } else { 0.0 };
-        }
-        F32x8(r)
+        F32x8(std::array::from_fn(|i| {
+            if x.0[i] >= y.0[i] { a.0[i] } else { 0.0 }
+        }))
     }
 }
 

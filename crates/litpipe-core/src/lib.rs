@@ -36,7 +36,7 @@ pub mod validate;
 pub use glam;
 pub use mesh::{Mesh, MeshError};
 pub use normals::NormalMode;
-pub use pipeline::{Frame, FrameStats, Outputs, RenderError, Renderer};
+pub use pipeline::{Frame, FrameStats, Outputs, RenderError, Renderer, SimdLevel};
 pub use scene::{
     Camera, Cull, Encoding, Interpolation, Light, LightKind, Material, Object, Projection,
     RenderSettings, Scene, Shading, SpecularModel, Transform, Viewer,

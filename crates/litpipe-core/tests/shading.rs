@@ -321,3 +321,93 @@ fn images_are_identical_for_every_thread_count() {
         }
     }
 }
+
+#[test]
+fn images_are_identical_on_every_simd_level() {
+    use litpipe::{Renderer, SimdLevel};
+    // Two objects with different materials (so groups of eight mix materials), every light
+    // kind, both specular models and viewers, two-sided lighting with culling off.
+    let sphere = litpipe::normals::apply(
+        Primitive::Sphere {
+            radius: 0.7,
+            segments: 40,
+            rings: 20,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
+    let torus = litpipe::normals::apply(
+        Primitive::Torus {
+            radius: 0.8,
+            tube_radius: 0.2,
+            segments: 24,
+            tube_segments: 12,
+        }
+        .mesh(),
+        litpipe::NormalMode::Angle,
+    );
+    let lights = vec![
+        Light {
+            kind: LightKind::Point {
+                position: Vec3::new(2.0, 2.0, 3.0),
+                attenuation: [1.0, 0.1, 0.02],
+            },
+            diffuse: Vec3::ONE,
+            specular: Vec3::ONE,
+        },
+        Light {
+            kind: LightKind::Directional {
+                direction: Vec3::new(1.0, -0.5, -1.0),
+            },
+            diffuse: Vec3::new(0.3, 0.3, 0.5),
+            specular: Vec3::splat(0.5),
+        },
+        Light {
+            kind: LightKind::Spot {
+                position: Vec3::new(0.0, 0.0, 3.0),
+                direction: -Vec3::Z,
+                cutoff: 20.0,
+                exponent: 5.0,
+                attenuation: [1.0, 0.0, 0.05],
+            },
+            diffuse: Vec3::new(0.6, 0.2, 0.1),
+            specular: Vec3::ONE,
+        },
+    ];
+    let mut torus_object = object(
+        torus,
+        Material {
+            shininess: 7.5,
+            ..Material::from_color(Vec3::new(0.2, 0.8, 0.3))
+        },
+    );
+    torus_object.transform.rotate = Vec3::new(60.0, 0.0, 0.0);
+    for (specular, viewer) in [
+        (SpecularModel::Phong, Viewer::Local),
+        (SpecularModel::Blinn, Viewer::Infinite),
+    ] {
+        let mut r = settings(199, 143, Shading::Phong);
+        r.specular = specular;
+        r.viewer = viewer;
+        r.two_sided = true;
+        let s = scene(
+            r,
+            ortho_camera(2.4),
+            vec![object(sphere.clone(), shiny()), torus_object.clone()],
+            lights.clone(),
+            Vec3::splat(0.2),
+        );
+        let reference = Renderer::with_simd(2, SimdLevel::Scalar)
+            .unwrap()
+            .render(&s)
+            .unwrap();
+        assert!(reference.stats.pixels_shaded > 5000);
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            let frame = Renderer::with_simd(2, level).unwrap().render(&s).unwrap();
+            assert_eq!(
+                frame.color, reference.color,
+                "{level:?} with {specular:?}, {viewer:?}"
+            );
+        }
+    }
+}

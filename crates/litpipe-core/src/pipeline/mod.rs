@@ -24,6 +24,62 @@ use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
+/// How Phong shading evaluates the equation per pixel. Every level gives the same image, bit
+/// for bit: the same operations in the same order per pixel, only more pixels per instruction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SimdLevel {
+    /// One pixel at a time: the reference.
+    Scalar,
+    /// Eight pixels at a time in portable code (SSE2 on x86-64).
+    Lanes8,
+    /// Eight pixels at a time compiled for AVX2.
+    Avx2,
+    /// Eight pixels at a time compiled for AVX-512.
+    Avx512,
+}
+
+impl SimdLevel {
+    /// Every level, from the reference up.
+    pub const ALL: [SimdLevel; 4] = [
+        SimdLevel::Scalar,
+        SimdLevel::Lanes8,
+        SimdLevel::Avx2,
+        SimdLevel::Avx512,
+    ];
+
+    /// Whether this CPU can run the level.
+    pub fn is_supported(self) -> bool {
+        match self {
+            SimdLevel::Scalar | SimdLevel::Lanes8 => true,
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The best level this CPU supports.
+    pub fn detect() -> Self {
+        *SimdLevel::ALL
+            .iter()
+            .rev()
+            .find(|l| l.is_supported())
+            .unwrap_or(&SimdLevel::Scalar)
+    }
+
+    /// The level's name, as `--simd` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Scalar => "scalar",
+            SimdLevel::Lanes8 => "lanes8",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
 /// Values that are fixed for a frame: matrices, eye-space lights, materials.
 pub(crate) struct FrameContext {
     pub settings: RenderSettings,
@@ -36,10 +92,11 @@ pub(crate) struct FrameContext {
     /// Whether the per-term images are wanted, and which light's contribution.
     pub terms: bool,
     pub chosen_light: Option<usize>,
+    pub simd: SimdLevel,
 }
 
 impl FrameContext {
-    fn new(scene: &Scene, outputs: Outputs) -> Self {
+    fn new(scene: &Scene, outputs: Outputs, simd: SimdLevel) -> Self {
         let settings = scene.render.clone();
         let eye_from_world = scene.camera.eye_from_world();
         let aspect = settings.width as f32 / settings.height as f32;
@@ -60,6 +117,7 @@ impl FrameContext {
             materials: scene.objects.iter().map(|o| o.material).collect(),
             terms: outputs.terms || outputs.light.is_some(),
             chosen_light: outputs.light,
+            simd,
             settings,
         }
     }
@@ -195,6 +253,7 @@ impl FrameTarget {
     /// The pixels must be inside the image, and no other thread may access them while the
     /// slice lives.
     #[inline]
+    #[allow(clippy::mut_from_ref)] // The rows come from a raw pointer; disjointness is the contract.
     pub unsafe fn color_row(&self, y: usize, x: usize, n: usize) -> &mut [u8] {
         // Safety: guaranteed by the caller.
         unsafe { std::slice::from_raw_parts_mut(self.color.add(3 * (y * self.width + x)), 3 * n) }
@@ -262,6 +321,9 @@ pub enum RenderError {
         /// How many lights the scene has.
         n_lights: usize,
     },
+    /// The CPU cannot run the requested SIMD level.
+    #[error("this CPU does not support SIMD level {0}")]
+    Simd(&'static str),
     /// The thread pool could not be started.
     #[error("could not start {threads} rendering threads: {message}")]
     Threads {
@@ -287,6 +349,7 @@ pub struct Renderer {
     /// calling thread, to which rayon's global pool falls back there.
     pool: Option<rayon::ThreadPool>,
     scratch: Mutex<Scratch>,
+    simd: SimdLevel,
 }
 
 impl Renderer {
@@ -298,6 +361,7 @@ impl Renderer {
             return Ok(Renderer {
                 pool: None,
                 scratch: Mutex::new(Scratch::default()),
+                simd: SimdLevel::detect(),
             });
         }
         let pool = rayon::ThreadPoolBuilder::new()
@@ -311,7 +375,24 @@ impl Renderer {
         Ok(Renderer {
             pool: Some(pool),
             scratch: Mutex::new(Scratch::default()),
+            simd: SimdLevel::detect(),
         })
+    }
+
+    /// A renderer with `threads` threads that shades at SIMD level `simd` (for tests and
+    /// benchmarks; [`Renderer::new`] picks the best level).
+    pub fn with_simd(threads: usize, simd: SimdLevel) -> Result<Self, RenderError> {
+        if !simd.is_supported() {
+            return Err(RenderError::Simd(simd.name()));
+        }
+        let mut r = Renderer::new(threads)?;
+        r.simd = simd;
+        Ok(r)
+    }
+
+    /// The SIMD level in use.
+    pub fn simd(&self) -> SimdLevel {
+        self.simd
     }
 
     /// The number of worker threads.
@@ -337,16 +418,17 @@ impl Renderer {
         }
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let scratch: &mut Scratch = &mut guard;
+        let simd = self.simd;
         Ok(match &self.pool {
-            Some(pool) => pool.install(|| render_frame(scene, outputs, scratch)),
-            None => render_frame(scene, outputs, scratch),
+            Some(pool) => pool.install(|| render_frame(scene, outputs, simd, scratch)),
+            None => render_frame(scene, outputs, simd, scratch),
         })
     }
 }
 
 /// One frame, on the current rayon pool.
-fn render_frame(scene: &Scene, outputs: Outputs, scratch: &mut Scratch) -> Frame {
-    let ctx = FrameContext::new(scene, outputs);
+fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut Scratch) -> Frame {
+    let ctx = FrameContext::new(scene, outputs, simd);
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let Scratch {
         vertices,

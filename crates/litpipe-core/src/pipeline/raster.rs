@@ -23,6 +23,8 @@ pub(crate) struct TileBuffers {
     pub id: Vec<u32>,
     /// How many triangles covered each pixel centre, before the depth test.
     pub coverage: Vec<u32>,
+    /// The visible pixels' geometry, for eight-wide Phong shading.
+    pub gbuffer: super::shade::GBuffer,
 }
 
 impl TileBuffers {
@@ -33,6 +35,7 @@ impl TileBuffers {
             depth: vec![f32::INFINITY; n],
             id: vec![NO_TRIANGLE; n],
             coverage: vec![0; n],
+            gbuffer: super::shade::GBuffer::new(),
         }
     }
 }

@@ -17,7 +17,9 @@
 use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
-use super::{FrameContext, FrameTarget, Outputs, PixelOut};
+use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
+use crate::lanes::{F32x8, V3};
+use crate::lighting::{LaneMaterial, illuminate_lanes};
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
 use glam::Vec3;
@@ -81,10 +83,10 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) 
     if ctx.settings.shading == Shading::Flat {
         return tri.flat_color;
     }
-    let w = weights(tri, x, y, ctx.settings.interpolation);
-    let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
     match ctx.settings.shading {
         Shading::Gouraud => {
+            let w = weights(tri, x, y, ctx.settings.interpolation);
+            let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
             let colors = if tri.back_facing && ctx.settings.two_sided {
                 &inputs.vertices.color_back
             } else {
@@ -93,24 +95,23 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) 
             w.x * colors[i0] + w.y * colors[i1] + w.z * colors[i2]
         }
         _ => {
-            let v = inputs.vertices;
-            let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
-            let mut n = (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
-                .normalize_or_zero();
-            if tri.back_facing && ctx.settings.two_sided {
-                n = -n;
-            }
-            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+            let (p, n) = geometry(inputs, tri, x, y);
             illuminate(
                 p,
                 n,
-                &ctx.materials[object.material as usize],
+                &ctx.materials[material_of(inputs, tri) as usize],
                 ctx.ambient,
                 &ctx.lights,
                 &ctx.model,
             )
         }
     }
+}
+
+/// The index of `tri`'s material in `FrameContext::materials`.
+#[inline]
+fn material_of(inputs: &ShadeInputs, tri: &TriSetup) -> u32 {
+    inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize].material
 }
 
 /// The equation's terms at pixel `(x, y)` of triangle `local` of `chunk`, interpolated as the
@@ -156,7 +157,7 @@ pub(crate) fn shade_sample(
 pub(crate) fn shade_tile(
     inputs: &ShadeInputs,
     rect: Rect,
-    buf: &TileBuffers,
+    buf: &mut TileBuffers,
     target: &FrameTarget,
     outputs: Outputs,
 ) {
@@ -208,7 +209,11 @@ pub(crate) fn shade_tile(
 /// The common case: only the encoded colour is wanted. The same shading as [`shade_tile`],
 /// written straight into the frame's rows; background pixels are a copy, flat-shaded pixels
 /// the triangle's colour encoded once.
-fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target: &FrameTarget) {
+fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
+    if inputs.ctx.settings.shading == Shading::Phong && inputs.ctx.simd != SimdLevel::Scalar {
+        shade_tile_lanes(inputs, rect, buf, target);
+        return;
+    }
     let encoding = inputs.ctx.settings.encoding;
     let flat = inputs.ctx.settings.shading == Shading::Flat;
     let background = super::output::encode(inputs.ctx.settings.background, encoding);
@@ -247,5 +252,206 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target:
             row[3 * k..3 * k + 3].copy_from_slice(&bytes);
             k += 1;
         }
+    }
+}
+
+/// Phong shading eight pixels at a time: pass 1 interpolates every visible pixel's eye-space
+/// position and normal into the tile's G-buffer (structure of arrays), pass 2 evaluates the
+/// equation on groups of eight with [`illuminate_lanes`], pass 3 writes the rows. The result is
+/// bit-identical to the per-pixel path: pass 1 is the same [`geometry`], pass 2 the same
+/// equation with the same operations per lane.
+fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
+    let ctx = inputs.ctx;
+    let width = (rect[2] - rect[0] + 1) as usize;
+    let gb = &mut buf.gbuffer;
+    // Pass 1: geometry of the visible pixels, in row order.
+    let mut count = 0;
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        for k in 0..width {
+            let id = buf.id[start + k];
+            if id == NO_TRIANGLE {
+                continue;
+            }
+            let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+            let (p, n) = geometry(inputs, tri, rect[0] + k as i32, y);
+            gb.put(count, p, n, material_of(inputs, tri));
+            count += 1;
+        }
+    }
+    // Pad the last group of eight with copies of the last pixel.
+    if count > 0 {
+        for i in count..count.next_multiple_of(8) {
+            gb.copy_entry(count - 1, i);
+        }
+    }
+    // Pass 2: the equation, eight pixels at a time.
+    light_groups_dispatch(ctx.simd, gb, count, ctx);
+    // Pass 3: background runs and shaded pixels into the frame's rows.
+    let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
+    let mut next = 0;
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
+        // and `rect` lies inside the image.
+        let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
+        for (k, out) in row.chunks_exact_mut(3).enumerate() {
+            if buf.id[start + k] == NO_TRIANGLE {
+                out.copy_from_slice(&background);
+            } else {
+                out.copy_from_slice(&gb.color[next]);
+                next += 1;
+            }
+        }
+    }
+}
+
+/// Runs [`light_groups`] compiled for `level`.
+fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { light_groups_avx512(gb, count, ctx) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { light_groups_avx2(gb, count, ctx) }
+        }
+        _ => light_groups(gb, count, ctx),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn light_groups_avx2(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    light_groups(gb, count, ctx)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    light_groups(gb, count, ctx)
+}
+
+/// Pass 2 of [`shade_tile_lanes`]; inlined into each SIMD level's function.
+#[inline(always)]
+fn light_groups(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    let encoding = ctx.settings.encoding;
+    for base in (0..count).step_by(8) {
+        let load = |a: &[f32]| F32x8(a[base..base + 8].try_into().expect("eight lanes"));
+        let p = V3 {
+            x: load(&gb.px),
+            y: load(&gb.py),
+            z: load(&gb.pz),
+        };
+        let n = V3 {
+            x: load(&gb.nx),
+            y: load(&gb.ny),
+            z: load(&gb.nz),
+        };
+        let mats = &gb.material[base..base + 8];
+        let m = if mats.iter().all(|&m| m == mats[0]) {
+            lane_material_splat(&ctx.materials[mats[0] as usize])
+        } else {
+            lane_material_gather(ctx, mats)
+        };
+        let c =
+            illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+        for lane in 0..8 {
+            gb.color[base + lane] = super::output::encode(c.lane(lane), encoding);
+        }
+    }
+}
+
+#[inline(always)]
+fn lane_material_splat(m: &crate::scene::Material) -> LaneMaterial<F32x8> {
+    use crate::lanes::Real;
+    LaneMaterial {
+        ambient_color: V3::splat(m.ambient_color),
+        diffuse_color: V3::splat(m.diffuse_color),
+        specular_color: V3::splat(m.specular_color),
+        emission: V3::splat(m.emission),
+        ka: F32x8::splat(m.ka),
+        kd: F32x8::splat(m.kd),
+        ks: F32x8::splat(m.ks),
+        shininess: F32x8::splat(m.shininess),
+    }
+}
+
+#[inline(always)]
+fn lane_material_gather(ctx: &FrameContext, mats: &[u32]) -> LaneMaterial<F32x8> {
+    let each = |f: &dyn Fn(&crate::scene::Material) -> f32| {
+        F32x8(std::array::from_fn(|i| f(&ctx.materials[mats[i] as usize])))
+    };
+    let v3 = |f: &dyn Fn(&crate::scene::Material) -> Vec3| V3 {
+        x: each(&|m| f(m).x),
+        y: each(&|m| f(m).y),
+        z: each(&|m| f(m).z),
+    };
+    LaneMaterial {
+        ambient_color: v3(&|m| m.ambient_color),
+        diffuse_color: v3(&|m| m.diffuse_color),
+        specular_color: v3(&|m| m.specular_color),
+        emission: v3(&|m| m.emission),
+        ka: each(&|m| m.ka),
+        kd: each(&|m| m.kd),
+        ks: each(&|m| m.ks),
+        shininess: each(&|m| m.shininess),
+    }
+}
+
+/// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`].
+pub(crate) struct GBuffer {
+    px: Vec<f32>,
+    py: Vec<f32>,
+    pz: Vec<f32>,
+    nx: Vec<f32>,
+    ny: Vec<f32>,
+    nz: Vec<f32>,
+    material: Vec<u32>,
+    color: Vec<[u8; 3]>,
+}
+
+impl GBuffer {
+    /// Room for a whole tile plus one padded group.
+    pub fn new() -> Self {
+        let n = (TILE * TILE) as usize + 8;
+        GBuffer {
+            px: vec![0.0; n],
+            py: vec![0.0; n],
+            pz: vec![0.0; n],
+            nx: vec![0.0; n],
+            ny: vec![0.0; n],
+            nz: vec![0.0; n],
+            material: vec![0; n],
+            color: vec![[0; 3]; n],
+        }
+    }
+
+    #[inline]
+    fn put(&mut self, i: usize, p: Vec3, n: Vec3, material: u32) {
+        self.px[i] = p.x;
+        self.py[i] = p.y;
+        self.pz[i] = p.z;
+        self.nx[i] = n.x;
+        self.ny[i] = n.y;
+        self.nz[i] = n.z;
+        self.material[i] = material;
+    }
+
+    fn copy_entry(&mut self, from: usize, to: usize) {
+        for a in [
+            &mut self.px,
+            &mut self.py,
+            &mut self.pz,
+            &mut self.nx,
+            &mut self.ny,
+            &mut self.nz,
+        ] {
+            a[to] = a[from];
+        }
+        self.material[to] = self.material[from];
     }
 }
