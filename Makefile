@@ -1,9 +1,9 @@
 # One command runs every check: `make test`. CI (.ci/run) calls exactly this.
 CARGO ?= cargo
 
-.PHONY: test check fmt lint unit render doc browser
+.PHONY: test check fmt lint unit render doc browser python
 
-test: fmt lint unit doc browser
+test: fmt lint unit doc python browser
 
 fmt:
 	$(CARGO) fmt --all -- --check
@@ -16,6 +16,10 @@ unit:
 
 doc:
 	RUSTDOCFLAGS=-Dwarnings $(CARGO) doc --workspace --no-deps
+
+# The Python package: builds it into a venv (target/py-venv) and runs its pytest suite.
+python:
+	bash scripts/test-python.sh
 
 # The browser page in headless Chromium against native renders (installs chromium and
 # playwright-core if missing).

@@ -639,10 +639,13 @@ fn object_mesh(
         let path: PathBuf = base.join(name);
         let loaded = mesh_file::load(&path).map_err(|e| {
             if e.kind == ErrorKind::NotFound {
-                cx.at_span(
-                    o.mesh.span(),
-                    format!("objects[{i}]: mesh file {} not found", path.display()),
-                )
+                LoadError {
+                    kind: ErrorKind::NotFound,
+                    ..cx.at_span(
+                        o.mesh.span(),
+                        format!("objects[{i}]: mesh file {} not found", path.display()),
+                    )
+                }
             } else {
                 e
             }
