@@ -10,6 +10,19 @@
 use glam::Vec3;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// `F32x8` whose lane `i` is `$e`. A plain indexed loop, not `array::from_fn`: the loop inlines
+/// into the AVX2 and AVX-512 functions and becomes one vector instruction, `from_fn` does not.
+macro_rules! lanes {
+    (|$i:ident| $e:expr) => {{
+        let mut r = [0.0f32; 8];
+        #[allow(clippy::needless_range_loop)]
+        for $i in 0..8 {
+            r[$i] = $e;
+        }
+        F32x8(r)
+    }};
+}
+
 /// A real number per lane.
 pub trait Real:
     Copy
@@ -25,7 +38,7 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// Square root per lane.
     fn sqrt(self) -> Self;
-    /// `self^e` per lane (`f32::powf`).
+    /// `self^e` per lane for `self >= 0` ([`pow`]).
     fn powf(self, e: Self) -> Self;
     /// `a` where `c > 0`, else 0, per lane.
     fn where_positive(c: Self, a: Self) -> Self;
@@ -48,7 +61,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        f32::powf(self, e)
+        pow(self, e)
     }
     #[inline(always)]
     fn where_positive(c: Self, a: Self) -> Self {
@@ -71,7 +84,7 @@ macro_rules! lanewise {
             type Output = F32x8;
             #[inline(always)]
             fn $fn(self, o: F32x8) -> F32x8 {
-                F32x8(std::array::from_fn(|i| self.0[i] $op o.0[i]))
+                lanes!(|i| self.0[i] $op o.0[i])
             }
         }
     };
@@ -85,7 +98,7 @@ impl Neg for F32x8 {
     type Output = F32x8;
     #[inline(always)]
     fn neg(self) -> F32x8 {
-        F32x8(self.0.map(|v| -v))
+        lanes!(|i| -self.0[i])
     }
 }
 
@@ -96,27 +109,23 @@ impl Real for F32x8 {
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        F32x8(std::array::from_fn(|i| f32::max(self.0[i], o.0[i])))
+        lanes!(|i| f32::max(self.0[i], o.0[i]))
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        F32x8(self.0.map(f32::sqrt))
+        lanes!(|i| self.0[i].sqrt())
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        F32x8(std::array::from_fn(|i| f32::powf(self.0[i], e.0[i])))
+        lanes!(|i| pow(self.0[i], e.0[i]))
     }
     #[inline(always)]
     fn where_positive(c: Self, a: Self) -> Self {
-        F32x8(std::array::from_fn(
-            |i| if c.0[i] > 0.0 { a.0[i] } else { 0.0 },
-        ))
+        lanes!(|i| if c.0[i] > 0.0 { a.0[i] } else { 0.0 })
     }
     #[inline(always)]
     fn where_ge(x: Self, y: Self, a: Self) -> Self {
-        F32x8(std::array::from_fn(|i| {
-            if x.0[i] >= y.0[i] { a.0[i] } else { 0.0 }
-        }))
+        lanes!(|i| if x.0[i] >= y.0[i] { a.0[i] } else { 0.0 })
     }
 }
 
@@ -255,5 +264,91 @@ impl V3<F32x8> {
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Vec3 {
         Vec3::new(self.x.0[i], self.y.0[i], self.z.0[i])
+    }
+}
+
+/// `x^e` for `x >= 0` and finite `e >= 0` as `2^(e log2 x)`, with polynomial `log2` and `exp2`
+/// built from operations every SIMD level has (no libm call, no table), so eight lanes compile
+/// to straight vector code. Relative error below 1e-5 for the exponents materials use.
+/// `0^0 = 1`, `0^e = 0`; `x^e` underflows to 0 below `2^-126`.
+#[inline(always)]
+pub fn pow(x: f32, e: f32) -> f32 {
+    if x <= 0.0 {
+        return if e == 0.0 { 1.0 } else { 0.0 };
+    }
+    exp2(e * log2(x))
+}
+
+/// `log2 x` for positive, normal `x`.
+#[inline(always)]
+fn log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let mut exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000); // in [1, 2)
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        exponent += 1;
+    }
+    // log(m) = 2 atanh(t) with t = (m - 1) / (m + 1), |t| <= 0.1716: five odd terms.
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let series =
+        t * (1.0 + t2 * (1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (1.0 / 7.0 + t2 * (1.0 / 9.0)))));
+    exponent as f32 + series * (2.0 * std::f32::consts::LOG2_E)
+}
+
+/// `2^y`, 0 below -126.
+#[inline(always)]
+fn exp2(y: f32) -> f32 {
+    if y < -126.0 {
+        return 0.0;
+    }
+    let y = y.min(127.0);
+    // k = floor(y + 1/2) by truncating a positive number; f in [-1/2, 1/2].
+    let k = (y + 128.5) as i32 - 128;
+    let f = (y - k as f32) * std::f32::consts::LN_2;
+    // e^f by its Taylor series to f^7 (error below 6e-9 for |f| <= ln(2)/2).
+    let ef = 1.0
+        + f * (1.0
+            + f * (0.5
+                + f * (1.0 / 6.0
+                    + f * (1.0 / 24.0
+                        + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
+    ef * f32::from_bits(((k + 127) as u32) << 23)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pow_matches_libm_closely() {
+        let mut worst = 0.0f64;
+        for i in 0..=2000 {
+            let x = i as f32 / 2000.0;
+            for e in [0.5f32, 1.0, 2.0, 7.5, 20.0, 32.0, 80.0, 128.0, 500.0] {
+                let want = (x as f64).powf(e as f64);
+                let got = pow(x, e) as f64;
+                // Relative error where the value is visible, absolute below that.
+                let err = (got - want).abs() / want.max(1e-3);
+                worst = worst.max(err);
+            }
+        }
+        assert!(worst < 2e-5, "worst relative error {worst}");
+        assert_eq!(pow(0.0, 0.0), 1.0);
+        assert_eq!(pow(0.0, 3.0), 0.0);
+        assert_eq!(pow(1.0, 50.0), 1.0);
+        assert_eq!(pow(2.0, 3.0), 8.0);
+        assert_eq!(pow(1e-30, 10.0), 0.0);
+    }
+
+    #[test]
+    fn eight_lanes_give_the_scalar_results() {
+        let a = F32x8([0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 0.999, 1.0]);
+        let e = F32x8([0.0, 1.0, 2.0, 7.5, 32.0, 80.0, 128.0, 3.0]);
+        let got = a.powf(e);
+        for i in 0..8 {
+            assert_eq!(got.0[i].to_bits(), pow(a.0[i], e.0[i]).to_bits());
+        }
     }
 }
