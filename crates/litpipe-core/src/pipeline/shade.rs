@@ -36,44 +36,78 @@ pub(crate) struct ShadeInputs<'a> {
 /// Weights of the original triangle's vertices at the centre of pixel `(x, y)`.
 #[inline]
 pub(crate) fn weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation) -> Vec3 {
+    let b = clipped_weights(tri, x, y, interpolation);
+    b.x * tri.bary[0] + b.y * tri.bary[1] + b.z * tri.bary[2]
+}
+
+/// Weights of the (clipped) triangle's own three vertices at the centre of pixel `(x, y)`.
+#[inline]
+fn clipped_weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation) -> Vec3 {
     let l = Vec3::new(
         tri.edges[0].at_pixel(x, y) as f32,
         tri.edges[1].at_pixel(x, y) as f32,
         tri.edges[2].at_pixel(x, y) as f32,
     ) * tri.inv_area2;
-    let b = match interpolation {
+    match interpolation {
         Interpolation::Perspective => {
             let q = l * Vec3::from_array(tri.inv_w);
             q / q.element_sum()
         }
         Interpolation::Screen => l,
-    };
-    b.x * tri.bary[0] + b.y * tri.bary[1] + b.z * tri.bary[2]
+    }
+}
+
+/// Eye-space positions and shading normals (not yet renormalised, already flipped for
+/// two-sided back faces) at the three vertices of a set-up triangle: computed once per
+/// triangle and reused for each of its pixels.
+#[derive(Clone, Copy)]
+pub(crate) struct TriGeometry {
+    p: [Vec3; 3],
+    n: [Vec3; 3],
+}
+
+impl TriGeometry {
+    pub(crate) fn new(inputs: &ShadeInputs, tri: &TriSetup) -> Self {
+        let ctx = inputs.ctx;
+        let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+        let v = inputs.vertices;
+        let (p0, p1, p2) = (v.eye_position[i0], v.eye_position[i1], v.eye_position[i2]);
+        let mut n = if ctx.settings.shading == Shading::Flat {
+            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+            let f = crate::normals::face_normal([p0, p1, p2]);
+            [if object.mirrored { -f } else { f }; 3]
+        } else {
+            let (n0, n1, n2) = (v.eye_normal[i0], v.eye_normal[i1], v.eye_normal[i2]);
+            tri.bary.map(|b| b.x * n0 + b.y * n1 + b.z * n2)
+        };
+        if tri.back_facing && ctx.settings.two_sided {
+            n = n.map(|n| -n);
+        }
+        TriGeometry {
+            p: tri.bary.map(|b| b.x * p0 + b.y * p1 + b.z * p2),
+            n,
+        }
+    }
+
+    /// The eye-space position and unit shading normal at pixel `(x, y)`.
+    #[inline]
+    pub(crate) fn at(
+        &self,
+        tri: &TriSetup,
+        x: i32,
+        y: i32,
+        interpolation: Interpolation,
+    ) -> (Vec3, Vec3) {
+        let b = clipped_weights(tri, x, y, interpolation);
+        let p = b.x * self.p[0] + b.y * self.p[1] + b.z * self.p[2];
+        let n = (b.x * self.n[0] + b.y * self.n[1] + b.z * self.n[2]).normalize_or_zero();
+        (p, n)
+    }
 }
 
 /// The eye-space position and shading normal at pixel `(x, y)` of `tri`.
 pub(crate) fn geometry(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> (Vec3, Vec3) {
-    let ctx = inputs.ctx;
-    let w = weights(tri, x, y, ctx.settings.interpolation);
-    let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
-    let v = inputs.vertices;
-    let p = w.x * v.eye_position[i0] + w.y * v.eye_position[i1] + w.z * v.eye_position[i2];
-    let mut n = if ctx.settings.shading == Shading::Flat {
-        let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
-        let f = crate::normals::face_normal([
-            v.eye_position[i0],
-            v.eye_position[i1],
-            v.eye_position[i2],
-        ]);
-        if object.mirrored { -f } else { f }
-    } else {
-        (w.x * v.eye_normal[i0] + w.y * v.eye_normal[i1] + w.z * v.eye_normal[i2])
-            .normalize_or_zero()
-    };
-    if tri.back_facing && ctx.settings.two_sided {
-        n = -n;
-    }
-    (p, n)
+    TriGeometry::new(inputs, tri).at(tri, x, y, inputs.ctx.settings.interpolation)
 }
 
 /// The unclamped intensity of pixel `(x, y)`, which triangle `tri` covers.
@@ -264,8 +298,17 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     let ctx = inputs.ctx;
     let width = (rect[2] - rect[0] + 1) as usize;
     let gb = &mut buf.gbuffer;
-    // Pass 1: geometry of the visible pixels, in row order.
+    // Pass 1: geometry of the visible pixels, in row order; neighbours mostly share a triangle.
+    let interpolation = ctx.settings.interpolation;
     let mut count = 0;
+    let mut cached: (u32, TriGeometry, u32) = (
+        NO_TRIANGLE,
+        TriGeometry {
+            p: [Vec3::ZERO; 3],
+            n: [Vec3::ZERO; 3],
+        },
+        0,
+    );
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         for k in 0..width {
@@ -274,8 +317,11 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
                 continue;
             }
             let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-            let (p, n) = geometry(inputs, tri, rect[0] + k as i32, y);
-            gb.put(count, p, n, material_of(inputs, tri));
+            if cached.0 != id {
+                cached = (id, TriGeometry::new(inputs, tri), material_of(inputs, tri));
+            }
+            let (p, n) = cached.1.at(tri, rect[0] + k as i32, y, interpolation);
+            gb.put(count, p, n, cached.2);
             count += 1;
         }
     }
