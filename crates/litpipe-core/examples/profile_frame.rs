@@ -1,6 +1,7 @@
 //! Renders the 1k-triangle benchmark sphere at 1920x1080 a few times, for profilers that count
 //! instructions (valgrind --tool=callgrind) rather than time:
-//! `cargo run --release -p litpipe --example profile_frame -- phong avx2 3`.
+//! `cargo run --release -p litpipe --example profile_frame -- phong avx2 3 [segments rings]`
+//! (22 x 23 gives the 1k sphere, 708 x 706 the 1M one).
 
 use litpipe::glam::Vec3;
 use litpipe::primitives::Primitive;
@@ -20,11 +21,13 @@ fn main() {
         .find(|l| Some(l.name()) == args.get(2).map(String::as_str))
         .unwrap_or_else(SimdLevel::detect);
     let frames: usize = args.get(3).and_then(|f| f.parse().ok()).unwrap_or(3);
+    let segments = args.get(4).and_then(|f| f.parse().ok()).unwrap_or(22);
+    let rings = args.get(5).and_then(|f| f.parse().ok()).unwrap_or(23);
     let mesh = litpipe::normals::apply(
         Primitive::Sphere {
             radius: 1.0,
-            segments: 22,
-            rings: 23,
+            segments,
+            rings,
         }
         .mesh(),
         NormalMode::Average,

@@ -190,7 +190,7 @@ pub(crate) fn setup_chunk(
         let indices = triangles.indices[t];
         let object = objects[triangles.object[t] as usize];
         let clip_pos = indices.map(|i| vertices.clip[i as usize]);
-        let codes = clip_pos.map(|p| clip::outcode(p, viewport.guard));
+        let codes = indices.map(|i| vertices.outcode[i as usize]);
         if codes[0] & codes[1] & codes[2] != 0 {
             continue; // Trivially outside one plane.
         }
@@ -256,10 +256,7 @@ fn setup_triangle(
         if !(sx.is_finite() && sy.is_finite() && sz.is_finite() && iw > 0.0) {
             return None;
         }
-        fixed[k] = [
-            (sx * ONE as f32).round() as i64,
-            (sy * ONE as f32).round() as i64,
-        ];
+        fixed[k] = [snap(sx * ONE as f32), snap(sy * ONE as f32)];
         z[k] = sz;
         inv_w[k] = iw;
     }
@@ -322,6 +319,18 @@ fn setup_triangle(
         back_facing,
         flat_color: Vec3::ZERO,
     })
+}
+
+/// Rounds a finite fixed-point coordinate to the nearest integer, halves away from zero, without
+/// the libm call `f32::round` becomes on baseline x86-64. Every vertex goes through this one
+/// function, so a shared vertex snaps to the same point in every triangle.
+#[inline]
+fn snap(v: f32) -> i64 {
+    if v >= 0.0 {
+        (v + 0.5) as i64
+    } else {
+        (v - 0.5) as i64
+    }
 }
 
 /// Flat shading: the equation once per triangle, with the face normal, at the centroid.

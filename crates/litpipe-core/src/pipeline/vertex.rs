@@ -23,6 +23,8 @@ const VERTEX_CHUNK: usize = 4096;
 pub(crate) struct VertexStream {
     /// Clip-space positions.
     pub clip: Vec<Vec4>,
+    /// The planes each clip-space position is outside of (`clip::outcode`).
+    pub outcode: Vec<u8>,
     /// Eye-space positions.
     pub eye_position: Vec<Vec3>,
     /// Eye-space unit normals (zero where the mesh has a zero normal).
@@ -60,6 +62,7 @@ pub(crate) struct ObjectInfo {
 pub(crate) fn run(
     scene: &Scene,
     ctx: &FrameContext,
+    guard: glam::Vec2,
     vertices: &mut VertexStream,
     triangles: &mut TriangleStream,
     objects: &mut Vec<ObjectInfo>,
@@ -70,6 +73,7 @@ pub(crate) fn run(
     let two_sided_gouraud = gouraud && ctx.settings.two_sided;
 
     resize_zeroed(&mut vertices.clip, n_vertices);
+    resize_zeroed(&mut vertices.outcode, n_vertices);
     resize_zeroed(&mut vertices.eye_position, n_vertices);
     resize_zeroed(&mut vertices.eye_normal, n_vertices);
     vertices.color_front.clear();
@@ -114,14 +118,17 @@ pub(crate) fn run(
         let normals = mesh.normals();
         vertices.clip[range.clone()]
             .par_chunks_mut(VERTEX_CHUNK)
+            .zip(vertices.outcode[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_position[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_normal[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .enumerate()
-            .for_each(|(chunk, ((clip, eye_p), eye_n))| {
+            .for_each(|(chunk, (((clip, code), eye_p), eye_n))| {
                 let start = chunk * VERTEX_CHUNK;
                 for k in 0..clip.len() {
                     let p = positions[start + k];
                     clip[k] = clip_from_model * p.extend(1.0);
+                    // Once per vertex rather than once per triangle corner.
+                    code[k] = super::clip::outcode(clip[k], guard);
                     eye_p[k] = eye_from_model.transform_point3(p);
                     eye_n[k] = match normals.get(start + k) {
                         Some(&nrm) => (normal_from_model * nrm).normalize_or_zero(),
