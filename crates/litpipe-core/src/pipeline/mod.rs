@@ -438,7 +438,7 @@ fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut 
     } = scratch;
 
     // 1. Vertex stage.
-    vertex::run(scene, &ctx, viewport.guard, vertices, triangles, objects);
+    vertex::run(scene, &ctx, &viewport, vertices, triangles, objects);
 
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
     let n_triangles = triangles.indices.len();

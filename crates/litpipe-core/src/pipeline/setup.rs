@@ -189,15 +189,15 @@ pub(crate) fn setup_chunk(
     for t in range {
         let indices = triangles.indices[t];
         let object = objects[triangles.object[t] as usize];
-        let clip_pos = indices.map(|i| vertices.clip[i as usize]);
         let codes = indices.map(|i| vertices.outcode[i as usize]);
         if codes[0] & codes[1] & codes[2] != 0 {
             continue; // Trivially outside one plane.
         }
         let mut flat_color = None;
-        let mut emit = |corners: [ClipVertex; 3], out: &mut Chunk| {
+        let mut emit = |screen: [ScreenVertex; 3], bary: [Vec3; 3], out: &mut Chunk| {
             let Some(mut tri) = setup_triangle(
-                corners,
+                screen,
+                bary,
                 viewport,
                 object.mirrored,
                 ctx.settings.cull,
@@ -219,48 +219,68 @@ pub(crate) fn setup_chunk(
             out.tris.push(tri);
         };
         if codes[0] | codes[1] | codes[2] == 0 {
-            let corner = |k: usize| ClipVertex {
-                position: clip_pos[k],
-                bary: Vec3::AXES[k],
-            };
-            emit([corner(0), corner(1), corner(2)], out);
+            // Inside the guard band and the depth range: projected once per vertex already.
+            let screen = indices.map(|i| vertices.screen[i as usize]);
+            emit(screen, [Vec3::X, Vec3::Y, Vec3::Z], out);
         } else {
+            let clip_pos = indices.map(|i| vertices.clip[i as usize]);
             let clipped = clip::clip_triangle(clip_pos, codes, viewport.guard);
             for corners in clipped.triangles() {
-                emit(corners, out);
+                let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
+                if let [Some(a), Some(b), Some(c)] = projected {
+                    emit([a, b, c], corners.map(|c| c.bary), out);
+                }
             }
         }
     }
     sort_bins(viewport.n_tiles(), &mut out.pairs, &mut out.bins);
 }
 
-/// Projects, snaps, culls and builds the edge functions of one triangle.
+/// A vertex after the perspective divide and the viewport transform, snapped.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct ScreenVertex {
+    /// 16.8 fixed-point pixel coordinates, row 0 at the top.
+    pub xy: [i64; 2],
+    /// Window depth in [0, 1].
+    pub z: f32,
+    /// `1 / w`.
+    pub inv_w: f32,
+}
+
+/// Divides clip-space `p` by `w` and maps it to the viewport, snapped; `None` where the
+/// result is not finite or `w <= 0`. Every vertex, clipped or not, goes through this one
+/// function, so a vertex shared by several triangles snaps to the same point in each.
+#[inline]
+pub(crate) fn project(p: Vec4, viewport: &Viewport) -> Option<ScreenVertex> {
+    let (w, h) = (viewport.width as f32, viewport.height as f32);
+    let iw = 1.0 / p.w;
+    // Perspective divide, then the viewport transform with row 0 at the top.
+    let sx = (p.x * iw * 0.5 + 0.5) * w;
+    let sy = (0.5 - p.y * iw * 0.5) * h;
+    let sz = p.z * iw * 0.5 + 0.5;
+    if !(sx.is_finite() && sy.is_finite() && sz.is_finite() && iw > 0.0) {
+        return None;
+    }
+    Some(ScreenVertex {
+        xy: [snap(sx * ONE as f32), snap(sy * ONE as f32)],
+        z: sz,
+        inv_w: iw,
+    })
+}
+
+/// Snaps, culls and builds the edge functions of one projected triangle whose vertices have
+/// the original triangle's weights `bary`.
 fn setup_triangle(
-    corners: [ClipVertex; 3],
+    screen: [ScreenVertex; 3],
+    mut bary: [Vec3; 3],
     viewport: &Viewport,
     mirrored: bool,
     cull: Cull,
     triangle: u32,
 ) -> Option<TriSetup> {
-    let (w, h) = (viewport.width as f32, viewport.height as f32);
-    let mut fixed = [[0i64; 2]; 3];
-    let mut z = [0f32; 3];
-    let mut inv_w = [0f32; 3];
-    for k in 0..3 {
-        let p: Vec4 = corners[k].position;
-        let iw = 1.0 / p.w;
-        // Perspective divide, then the viewport transform with row 0 at the top.
-        let sx = (p.x * iw * 0.5 + 0.5) * w;
-        let sy = (0.5 - p.y * iw * 0.5) * h;
-        let sz = p.z * iw * 0.5 + 0.5;
-        if !(sx.is_finite() && sy.is_finite() && sz.is_finite() && iw > 0.0) {
-            return None;
-        }
-        fixed[k] = [snap(sx * ONE as f32), snap(sy * ONE as f32)];
-        z[k] = sz;
-        inv_w[k] = iw;
-    }
-    let mut bary = corners.map(|c| c.bary);
+    let mut fixed = screen.map(|v| v.xy);
+    let mut z = screen.map(|v| v.z);
+    let mut inv_w = screen.map(|v| v.inv_w);
 
     // Twice the signed area, exactly. Negative means counter-clockwise in NDC: a front face.
     let area2 = (fixed[1][0] - fixed[0][0]) * (fixed[2][1] - fixed[0][1])

@@ -25,6 +25,8 @@ pub(crate) struct VertexStream {
     pub clip: Vec<Vec4>,
     /// The planes each clip-space position is outside of (`clip::outcode`).
     pub outcode: Vec<u8>,
+    /// Screen positions of the vertices with outcode 0 (`setup::project`); unused otherwise.
+    pub screen: Vec<super::setup::ScreenVertex>,
     /// Eye-space positions.
     pub eye_position: Vec<Vec3>,
     /// Eye-space unit normals (zero where the mesh has a zero normal).
@@ -62,7 +64,7 @@ pub(crate) struct ObjectInfo {
 pub(crate) fn run(
     scene: &Scene,
     ctx: &FrameContext,
-    guard: glam::Vec2,
+    viewport: &super::setup::Viewport,
     vertices: &mut VertexStream,
     triangles: &mut TriangleStream,
     objects: &mut Vec<ObjectInfo>,
@@ -74,6 +76,7 @@ pub(crate) fn run(
 
     resize_zeroed(&mut vertices.clip, n_vertices);
     resize_zeroed(&mut vertices.outcode, n_vertices);
+    resize_zeroed(&mut vertices.screen, n_vertices);
     resize_zeroed(&mut vertices.eye_position, n_vertices);
     resize_zeroed(&mut vertices.eye_normal, n_vertices);
     vertices.color_front.clear();
@@ -119,16 +122,20 @@ pub(crate) fn run(
         vertices.clip[range.clone()]
             .par_chunks_mut(VERTEX_CHUNK)
             .zip(vertices.outcode[range.clone()].par_chunks_mut(VERTEX_CHUNK))
+            .zip(vertices.screen[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_position[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_normal[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .enumerate()
-            .for_each(|(chunk, (((clip, code), eye_p), eye_n))| {
+            .for_each(|(chunk, ((((clip, code), screen), eye_p), eye_n))| {
                 let start = chunk * VERTEX_CHUNK;
                 for k in 0..clip.len() {
                     let p = positions[start + k];
                     clip[k] = clip_from_model * p.extend(1.0);
                     // Once per vertex rather than once per triangle corner.
-                    code[k] = super::clip::outcode(clip[k], guard);
+                    code[k] = super::clip::outcode(clip[k], viewport.guard);
+                    if code[k] == 0 {
+                        screen[k] = super::setup::project(clip[k], viewport).unwrap_or_default();
+                    }
                     eye_p[k] = eye_from_model.transform_point3(p);
                     eye_n[k] = match normals.get(start + k) {
                         Some(&nrm) => (normal_from_model * nrm).normalize_or_zero(),
