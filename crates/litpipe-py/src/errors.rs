@@ -58,6 +58,7 @@ pub fn scene_as(e: SceneError, prefix: &str, name: &str) -> PyErr {
 pub fn render(e: RenderError) -> PyErr {
     match e {
         RenderError::Scene(e) => scene(e),
+        e @ RenderError::NoSuchLight { .. } => PyValueError::new_err(e.to_string()),
         other => PyRuntimeError::new_err(other.to_string()),
     }
 }

@@ -80,7 +80,13 @@ pub fn frame_to_python(py: Python<'_>, mut frame: Frame, outputs: Outputs) -> Py
         plane(py, std::mem::take(&mut frame.color), h, w, 3)?
     };
     let image = as_image(color)?;
-    if !(outputs.depth || outputs.coverage || outputs.position || outputs.normal) {
+    if !(outputs.depth
+        || outputs.coverage
+        || outputs.position
+        || outputs.normal
+        || outputs.terms
+        || outputs.light.is_some())
+    {
         return Ok(image.unbind());
     }
     let kwargs = PyDict::new(py);
@@ -96,6 +102,15 @@ pub fn frame_to_python(py: Python<'_>, mut frame: Frame, outputs: Outputs) -> Py
     }
     if let Some(n) = frame.normal.take() {
         kwargs.set_item("normal", plane(py, n, h, w, 3)?)?;
+    }
+    if let Some(t) = frame.terms.take() {
+        kwargs.set_item("emission", plane(py, t.emission, h, w, 3)?)?;
+        kwargs.set_item("ambient", plane(py, t.ambient, h, w, 3)?)?;
+        kwargs.set_item("diffuse", plane(py, t.diffuse, h, w, 3)?)?;
+        kwargs.set_item("specular", plane(py, t.specular, h, w, 3)?)?;
+        if let Some(l) = t.light {
+            kwargs.set_item("light", plane(py, l, h, w, 3)?)?;
+        }
     }
     let stats = PyDict::new(py);
     stats.set_item("triangles", frame.stats.triangles)?;

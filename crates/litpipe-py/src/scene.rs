@@ -1644,9 +1644,12 @@ impl PyScene {
     /// intensities instead. With any of ``depth``, ``coverage``, ``position`` or ``normal``
     /// it returns a ``litpipe.Frame`` holding the image and those planes: depth ``(H, W)``
     /// float32 window depth in [0, 1] (1 where nothing was drawn), coverage ``(H, W)`` uint32,
-    /// position and normal ``(H, W, 3)`` float32 in eye space. ``threads=0`` uses every core;
+    /// position and normal ``(H, W, 3)`` float32 in eye space. ``terms=True`` adds the
+    /// equation's terms ``emission``, ``ambient``, ``diffuse``, ``specular`` as ``(H, W, 3)``
+    /// float32 (they add up to the unclamped image), and ``light=K`` the diffuse plus specular
+    /// contribution of light ``K`` as ``light``. ``threads=0`` uses every core;
     /// the image is the same for every count. The GIL is released while rendering.
-    #[pyo3(signature = (dtype=None, *, depth=false, coverage=false, position=false, normal=false, threads=None))]
+    #[pyo3(signature = (dtype=None, *, depth=false, coverage=false, position=false, normal=false, terms=false, light=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
@@ -1656,6 +1659,8 @@ impl PyScene {
         coverage: bool,
         position: bool,
         normal: bool,
+        terms: bool,
+        light: Option<&Bound<'_, PyAny>>,
         threads: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
         let float = match dtype {
@@ -1666,6 +1671,12 @@ impl PyScene {
             Some(t) if !t.is_none() => convert::integer("threads", t, 0, 4096)? as usize,
             _ => 0,
         };
+        let light = match light {
+            Some(k) if !k.is_none() => {
+                Some(convert::integer("light", k, 0, u32::MAX as i64)? as usize)
+            }
+            _ => None,
+        };
         let scene = self.to_core(py)?;
         let outputs = Outputs {
             linear: float,
@@ -1673,7 +1684,8 @@ impl PyScene {
             coverage,
             position,
             normal,
-            ..Outputs::default()
+            terms,
+            light,
         };
         let frame = render_core(py, scene, outputs, threads)?;
         output::frame_to_python(py, frame, outputs)

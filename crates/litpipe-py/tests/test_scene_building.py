@@ -251,6 +251,24 @@ def test_float32_and_aovs(scenes):
     assert fl.color.dtype == np.float32 and fl.coverage is None
 
 
+def test_term_images_add_up_to_the_unclamped_image(scenes):
+    scene = litpipe.Scene.from_toml(scenes / "teapot.toml")
+    scene.width, scene.height = 96, 72
+    frame = scene.render(np.float32, terms=True, light=0, depth=True)
+    total = frame.emission + frame.ambient + frame.diffuse + frame.specular
+    assert total.shape == (72, 96, 3) and total.dtype == np.float32
+    # On the teapot; the background is the background colour, not a sum of terms.
+    on = frame.depth < 1.0
+    assert on.sum() > 500
+    assert np.abs(total - frame.color)[on].max() < 1e-5
+    assert (total[~on] == 0).all()
+    assert frame.specular.max() > 0.1 and frame.light.max() > 0.1
+    # Light 0's contribution is part of the diffuse + specular of all lights.
+    assert (frame.light <= frame.diffuse + frame.specular + 1e-6).all()
+    with pytest.raises(ValueError, match="no light 7"):
+        scene.render(light=7)
+
+
 def test_jupyter_pillow_and_matplotlib(scenes, tmp_path):
     scene = litpipe.Scene.from_toml(scenes / "teapot.toml")
     scene.width, scene.height = 96, 72

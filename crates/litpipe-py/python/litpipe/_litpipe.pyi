@@ -354,6 +354,8 @@ class Scene:
         coverage: Literal[False] = ...,
         position: Literal[False] = ...,
         normal: Literal[False] = ...,
+        terms: Literal[False] = ...,
+        light: None = ...,
         threads: Optional[int] = ...,
     ) -> Image: ...
     @overload
@@ -365,6 +367,8 @@ class Scene:
         coverage: bool = ...,
         position: bool = ...,
         normal: bool = ...,
+        terms: bool = ...,
+        light: Optional[int] = ...,
         threads: Optional[int] = ...,
     ) -> Union[Image, Frame]: ...
     def _repr_png_(self) -> bytes: ...

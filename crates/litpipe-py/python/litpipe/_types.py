@@ -63,7 +63,10 @@ class Frame:
     ``(H, W)`` float32 window depth in [0, 1], 1 where nothing was drawn; ``coverage`` the
     ``(H, W)`` uint32 count of triangles covering each pixel centre before the depth test;
     ``position`` and ``normal`` ``(H, W, 3)`` float32 eye-space positions and shading
-    normals (0 where nothing was drawn). Planes that were not asked for are None. ``stats``
+    normals (0 where nothing was drawn); with ``terms=True``, ``emission``, ``ambient``,
+    ``diffuse`` and ``specular`` ``(H, W, 3)`` float32, which add up to the unclamped image, and
+    with ``light=K`` that light's diffuse + specular as ``light``. Planes that were not asked
+    for are None. ``stats``
     has ``triangles``, ``triangles_rasterized`` and ``pixels_shaded``.
     """
 
@@ -72,6 +75,11 @@ class Frame:
     coverage: Optional[np.ndarray] = None
     position: Optional[np.ndarray] = None
     normal: Optional[np.ndarray] = None
+    emission: Optional[np.ndarray] = None
+    ambient: Optional[np.ndarray] = None
+    diffuse: Optional[np.ndarray] = None
+    specular: Optional[np.ndarray] = None
+    light: Optional[np.ndarray] = None
     stats: Dict[str, int] = field(default_factory=dict)
 
     def _repr_png_(self) -> Optional[bytes]:
