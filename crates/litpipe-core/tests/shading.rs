@@ -411,3 +411,72 @@ fn images_are_identical_on_every_simd_level() {
         }
     }
 }
+
+#[test]
+fn reused_frames_equal_fresh_ones() {
+    use litpipe::{Frame, Renderer};
+    let mesh = litpipe::normals::apply(
+        Primitive::Sphere {
+            radius: 1.0,
+            segments: 16,
+            rings: 8,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    );
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(-1.0, -1.0, -1.0),
+        },
+        diffuse: Vec3::ONE,
+        specular: Vec3::ONE,
+    };
+    let r = Renderer::new(2).unwrap();
+    let mut frame = Frame::default();
+    // Different sizes, modes and outputs one after another into the same frame.
+    for (w, h, shading, outputs) in [
+        (
+            120,
+            90,
+            Shading::Phong,
+            Outputs {
+                depth: true,
+                normal: true,
+                ..Outputs::default()
+            },
+        ),
+        (64, 200, Shading::Gouraud, Outputs::default()),
+        (
+            120,
+            90,
+            Shading::Flat,
+            Outputs {
+                terms: true,
+                light: Some(0),
+                linear: true,
+                ..Outputs::default()
+            },
+        ),
+        (
+            120,
+            90,
+            Shading::Phong,
+            Outputs {
+                depth: true,
+                normal: true,
+                ..Outputs::default()
+            },
+        ),
+    ] {
+        let s = scene(
+            settings(w, h, shading),
+            ortho_camera(2.2),
+            vec![object(mesh.clone(), shiny())],
+            vec![light],
+            Vec3::splat(0.2),
+        );
+        r.render_into(&s, outputs, &mut frame).unwrap();
+        let fresh = Renderer::new(1).unwrap().render_with(&s, outputs).unwrap();
+        assert_eq!(frame, fresh, "{w}x{h} {shading:?}");
+    }
+}

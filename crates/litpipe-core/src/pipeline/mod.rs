@@ -340,6 +340,8 @@ struct Scratch {
     vertices: vertex::VertexStream,
     triangles: vertex::TriangleStream,
     objects: Vec<vertex::ObjectInfo>,
+    /// One set of tile buffers per worker thread, indexed by rayon's thread index.
+    tiles: Vec<Mutex<raster::TileBuffers>>,
     chunks: Vec<setup::Chunk>,
 }
 
@@ -407,6 +409,19 @@ impl Renderer {
 
     /// Renders the colour image and the extra `outputs`.
     pub fn render_with(&self, scene: &Scene, outputs: Outputs) -> Result<Frame, RenderError> {
+        let mut frame = Frame::default();
+        self.render_into(scene, outputs, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// Renders into `frame`, reusing its memory: rendering frame after frame of the same size
+    /// allocates nothing in steady state.
+    pub fn render_into(
+        &self,
+        scene: &Scene,
+        outputs: Outputs,
+        frame: &mut Frame,
+    ) -> Result<(), RenderError> {
         validate::scene(scene)?;
         if let Some(index) = outputs.light
             && index >= scene.lights.len()
@@ -419,23 +434,35 @@ impl Renderer {
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let scratch: &mut Scratch = &mut guard;
         let simd = self.simd;
-        Ok(match &self.pool {
-            Some(pool) => pool.install(|| render_frame(scene, outputs, simd, scratch)),
-            None => render_frame(scene, outputs, simd, scratch),
-        })
+        match &self.pool {
+            Some(pool) => pool.install(|| render_frame(scene, outputs, simd, scratch, frame)),
+            None => render_frame(scene, outputs, simd, scratch, frame),
+        }
+        Ok(())
     }
 }
 
 /// One frame, on the current rayon pool.
-fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut Scratch) -> Frame {
+fn render_frame(
+    scene: &Scene,
+    outputs: Outputs,
+    simd: SimdLevel,
+    scratch: &mut Scratch,
+    frame: &mut Frame,
+) {
     let ctx = FrameContext::new(scene, outputs, simd);
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let Scratch {
         vertices,
         triangles,
         objects,
+        tiles,
         chunks,
     } = scratch;
+    let workers = rayon::current_num_threads() + 1;
+    if tiles.len() < workers {
+        tiles.resize_with(workers, || Mutex::new(raster::TileBuffers::new()));
+    }
 
     // 1. Vertex stage.
     vertex::run(scene, &ctx, &viewport, vertices, triangles, objects);
@@ -461,27 +488,33 @@ fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut 
 
     // 4-6. Per tile: raster, shade, output.
     let n_pixels = (viewport.width * viewport.height) as usize;
-    let mut frame = Frame {
-        width: viewport.width,
-        height: viewport.height,
-        color: vec![0; 3 * n_pixels],
-        linear: outputs.linear.then(|| vec![0.0; 3 * n_pixels]),
-        depth: outputs.depth.then(|| vec![0.0; n_pixels]),
-        coverage: outputs.coverage.then(|| vec![0; n_pixels]),
-        position: outputs.position.then(|| vec![0.0; 3 * n_pixels]),
-        normal: outputs.normal.then(|| vec![0.0; 3 * n_pixels]),
-        terms: ctx.terms.then(|| TermImages {
-            emission: vec![0.0; 3 * n_pixels],
-            ambient: vec![0.0; 3 * n_pixels],
-            diffuse: vec![0.0; 3 * n_pixels],
-            specular: vec![0.0; 3 * n_pixels],
-            light: outputs.light.map(|_| vec![0.0; 3 * n_pixels]),
-        }),
-        stats: FrameStats {
-            triangles: n_triangles,
-            triangles_rasterized: chunks.iter().map(|c| c.tris.len()).sum(),
-            pixels_shaded: 0,
-        },
+    frame.width = viewport.width;
+    frame.height = viewport.height;
+    // Every pixel of every plane is written below, so old contents need no clearing.
+    frame.color.resize(3 * n_pixels, 0);
+    reuse(&mut frame.linear, outputs.linear, 3 * n_pixels);
+    reuse(&mut frame.depth, outputs.depth, n_pixels);
+    reuse(&mut frame.coverage, outputs.coverage, n_pixels);
+    reuse(&mut frame.position, outputs.position, 3 * n_pixels);
+    reuse(&mut frame.normal, outputs.normal, 3 * n_pixels);
+    if ctx.terms {
+        let t = frame.terms.get_or_insert_with(TermImages::default);
+        for plane in [
+            &mut t.emission,
+            &mut t.ambient,
+            &mut t.diffuse,
+            &mut t.specular,
+        ] {
+            plane.resize(3 * n_pixels, 0.0);
+        }
+        reuse(&mut t.light, outputs.light.is_some(), 3 * n_pixels);
+    } else {
+        frame.terms = None;
+    }
+    frame.stats = FrameStats {
+        triangles: n_triangles,
+        triangles_rasterized: chunks.iter().map(|c| c.tris.len()).sum(),
+        pixels_shaded: 0,
     };
     let target = FrameTarget {
         width: viewport.width as usize,
@@ -528,7 +561,13 @@ fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut 
     };
     let shaded: usize = (0..viewport.n_tiles())
         .into_par_iter()
-        .map_init(raster::TileBuffers::new, |buf, tile| {
+        .map(|tile| {
+            // Safety of the lock: each worker only ever takes its own buffers.
+            let worker = rayon::current_thread_index()
+                .unwrap_or(0)
+                .min(tiles.len() - 1);
+            let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
+            let buf = &mut *guard;
             let tx = tile as u32 % viewport.tiles_x;
             let ty = tile as u32 / viewport.tiles_x;
             let rect = [
@@ -546,5 +585,13 @@ fn render_frame(scene: &Scene, outputs: Outputs, simd: SimdLevel, scratch: &mut 
         })
         .sum();
     frame.stats.pixels_shaded = shaded;
-    frame
+}
+
+/// Keeps, resizes or drops an optional plane.
+fn reuse<T: Copy + Default>(plane: &mut Option<Vec<T>>, wanted: bool, len: usize) {
+    if wanted {
+        plane.get_or_insert_with(Vec::new).resize(len, T::default());
+    } else {
+        *plane = None;
+    }
 }

@@ -150,6 +150,8 @@ pub(crate) struct Bins {
     pub offsets: Vec<u32>,
     /// Local triangle indices, in submission order within each tile.
     pub items: Vec<u16>,
+    /// Where the next item of each tile goes while sorting; kept to reuse the memory.
+    cursor: Vec<u32>,
 }
 
 impl Bins {
@@ -422,9 +424,10 @@ fn sort_bins(n_tiles: usize, pairs: &mut [(u32, u16)], bins: &mut Bins) {
     }
     bins.items.clear();
     bins.items.resize(pairs.len(), 0);
-    let mut cursor: Vec<u32> = bins.offsets[..n_tiles].to_vec();
+    bins.cursor.clear();
+    bins.cursor.extend_from_slice(&bins.offsets[..n_tiles]);
     for &(tile, local) in pairs.iter() {
-        let slot = &mut cursor[tile as usize];
+        let slot = &mut bins.cursor[tile as usize];
         bins.items[*slot as usize] = local;
         *slot += 1;
     }
