@@ -58,12 +58,24 @@ fn clipped_weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation)
 }
 
 /// Eye-space positions and shading normals (not yet renormalised, already flipped for
-/// two-sided back faces) at the three vertices of a set-up triangle: computed once per
-/// triangle and reused for each of its pixels.
+/// two-sided back faces) at the three vertices of a set-up triangle, and its screen-space
+/// weights as planes around the corner of its bounding box: computed once per triangle and
+/// reused for each of its pixels.
+///
+/// The planes are exact at the corner (from the integer edge functions) and step in `f32`
+/// over the few pixels of a tile, so they stay within a few ulps of the exact weights.
 #[derive(Clone, Copy)]
 pub(crate) struct TriGeometry {
     p: [Vec3; 3],
     n: [Vec3; 3],
+    /// The bounding box's first pixel.
+    origin: [i32; 2],
+    /// Screen-space weights of the three vertices at `origin`, and their steps in x and y.
+    l0: Vec3,
+    ldx: Vec3,
+    ldy: Vec3,
+    inv_w: Vec3,
+    perspective: bool,
 }
 
 impl TriGeometry {
@@ -83,22 +95,42 @@ impl TriGeometry {
         if tri.back_facing && ctx.settings.two_sided {
             n = n.map(|n| -n);
         }
+        let origin = [tri.bbox[0], tri.bbox[1]];
+        let scale = tri.inv_area2 as f64;
+        let at = |e: &super::setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
+        let step = |d: i64| (d as f64 * super::setup::ONE as f64 * scale) as f32;
         TriGeometry {
             p: tri.bary.map(|b| b.x * p0 + b.y * p1 + b.z * p2),
             n,
+            origin,
+            l0: Vec3::new(at(&tri.edges[0]), at(&tri.edges[1]), at(&tri.edges[2])),
+            ldx: Vec3::new(
+                step(tri.edges[0].a),
+                step(tri.edges[1].a),
+                step(tri.edges[2].a),
+            ),
+            ldy: Vec3::new(
+                step(tri.edges[0].b),
+                step(tri.edges[1].b),
+                step(tri.edges[2].b),
+            ),
+            inv_w: Vec3::from_array(tri.inv_w),
+            perspective: ctx.settings.interpolation == Interpolation::Perspective,
         }
     }
 
     /// The eye-space position and unit shading normal at pixel `(x, y)`.
     #[inline]
-    pub(crate) fn at(
-        &self,
-        tri: &TriSetup,
-        x: i32,
-        y: i32,
-        interpolation: Interpolation,
-    ) -> (Vec3, Vec3) {
-        let b = clipped_weights(tri, x, y, interpolation);
+    pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
+        let dx = (x - self.origin[0]) as f32;
+        let dy = (y - self.origin[1]) as f32;
+        let l = self.l0 + dx * self.ldx + dy * self.ldy;
+        let b = if self.perspective {
+            let q = l * self.inv_w;
+            q / q.element_sum()
+        } else {
+            l
+        };
         let p = b.x * self.p[0] + b.y * self.p[1] + b.z * self.p[2];
         let n = (b.x * self.n[0] + b.y * self.n[1] + b.z * self.n[2]).normalize_or_zero();
         (p, n)
@@ -107,7 +139,7 @@ impl TriGeometry {
 
 /// The eye-space position and shading normal at pixel `(x, y)` of `tri`.
 pub(crate) fn geometry(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> (Vec3, Vec3) {
-    TriGeometry::new(inputs, tri).at(tri, x, y, inputs.ctx.settings.interpolation)
+    TriGeometry::new(inputs, tri).at(x, y)
 }
 
 /// The unclamped intensity of pixel `(x, y)`, which triangle `tri` covers.
@@ -299,16 +331,8 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     let width = (rect[2] - rect[0] + 1) as usize;
     let gb = &mut buf.gbuffer;
     // Pass 1: geometry of the visible pixels, in row order; neighbours mostly share a triangle.
-    let interpolation = ctx.settings.interpolation;
     let mut count = 0;
-    let mut cached: (u32, TriGeometry, u32) = (
-        NO_TRIANGLE,
-        TriGeometry {
-            p: [Vec3::ZERO; 3],
-            n: [Vec3::ZERO; 3],
-        },
-        0,
-    );
+    let mut cached: Option<(u32, TriGeometry, u32)> = None;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         for k in 0..width {
@@ -316,12 +340,15 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             if id == NO_TRIANGLE {
                 continue;
             }
-            let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-            if cached.0 != id {
-                cached = (id, TriGeometry::new(inputs, tri), material_of(inputs, tri));
-            }
-            let (p, n) = cached.1.at(tri, rect[0] + k as i32, y, interpolation);
-            gb.put(count, p, n, cached.2);
+            let (_, g, material) = match cached {
+                Some(c) if c.0 == id => c,
+                _ => {
+                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                    *cached.insert((id, TriGeometry::new(inputs, tri), material_of(inputs, tri)))
+                }
+            };
+            let (p, n) = g.at(rect[0] + k as i32, y);
+            gb.put(count, p, n, material);
             count += 1;
         }
     }
