@@ -57,25 +57,59 @@ fn clipped_weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation)
     }
 }
 
-/// Eye-space positions and shading normals (not yet renormalised, already flipped for
-/// two-sided back faces) at the three vertices of a set-up triangle, and its screen-space
-/// weights as planes around the corner of its bounding box: computed once per triangle and
-/// reused for each of its pixels.
-///
-/// The planes are exact at the corner (from the integer edge functions) and step in `f32`
-/// over the few pixels of a tile, so they stay within a few ulps of the exact weights.
+/// A set-up triangle's screen-space weights as planes around the first pixel of its bounding
+/// box: exact there (from the integer edge functions), stepped in `f32` over the few pixels of
+/// a tile, so within a few ulps of the exact weights. Built once per triangle and tile.
 #[derive(Clone, Copy)]
-pub(crate) struct TriGeometry {
-    p: [Vec3; 3],
-    n: [Vec3; 3],
-    /// The bounding box's first pixel.
+pub(crate) struct WeightPlanes {
     origin: [i32; 2],
-    /// Screen-space weights of the three vertices at `origin`, and their steps in x and y.
     l0: Vec3,
     ldx: Vec3,
     ldy: Vec3,
     inv_w: Vec3,
     perspective: bool,
+}
+
+impl WeightPlanes {
+    pub(crate) fn new(tri: &TriSetup, interpolation: Interpolation) -> Self {
+        let origin = [tri.bbox[0], tri.bbox[1]];
+        let scale = tri.inv_area2 as f64;
+        let at = |e: &super::setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
+        let step = |d: i64| (d as f64 * super::setup::ONE as f64 * scale) as f32;
+        let [e0, e1, e2] = &tri.edges;
+        WeightPlanes {
+            origin,
+            l0: Vec3::new(at(e0), at(e1), at(e2)),
+            ldx: Vec3::new(step(e0.a), step(e1.a), step(e2.a)),
+            ldy: Vec3::new(step(e0.b), step(e1.b), step(e2.b)),
+            inv_w: Vec3::from_array(tri.inv_w),
+            perspective: interpolation == Interpolation::Perspective,
+        }
+    }
+
+    /// Weights of the triangle's own three vertices at the centre of pixel `(x, y)`.
+    #[inline]
+    pub(crate) fn at(&self, x: i32, y: i32) -> Vec3 {
+        let dx = (x - self.origin[0]) as f32;
+        let dy = (y - self.origin[1]) as f32;
+        let l = self.l0 + dx * self.ldx + dy * self.ldy;
+        if self.perspective {
+            let q = l * self.inv_w;
+            q / q.element_sum()
+        } else {
+            l
+        }
+    }
+}
+
+/// Eye-space positions and shading normals (not yet renormalised, already flipped for
+/// two-sided back faces) at the three vertices of a set-up triangle, with its weight planes:
+/// computed once per triangle and reused for each of its pixels.
+#[derive(Clone, Copy)]
+pub(crate) struct TriGeometry {
+    p: [Vec3; 3],
+    n: [Vec3; 3],
+    weights: WeightPlanes,
 }
 
 impl TriGeometry {
@@ -95,45 +129,51 @@ impl TriGeometry {
         if tri.back_facing && ctx.settings.two_sided {
             n = n.map(|n| -n);
         }
-        let origin = [tri.bbox[0], tri.bbox[1]];
-        let scale = tri.inv_area2 as f64;
-        let at = |e: &super::setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
-        let step = |d: i64| (d as f64 * super::setup::ONE as f64 * scale) as f32;
         TriGeometry {
             p: tri.bary.map(|b| b.x * p0 + b.y * p1 + b.z * p2),
             n,
-            origin,
-            l0: Vec3::new(at(&tri.edges[0]), at(&tri.edges[1]), at(&tri.edges[2])),
-            ldx: Vec3::new(
-                step(tri.edges[0].a),
-                step(tri.edges[1].a),
-                step(tri.edges[2].a),
-            ),
-            ldy: Vec3::new(
-                step(tri.edges[0].b),
-                step(tri.edges[1].b),
-                step(tri.edges[2].b),
-            ),
-            inv_w: Vec3::from_array(tri.inv_w),
-            perspective: ctx.settings.interpolation == Interpolation::Perspective,
+            weights: WeightPlanes::new(tri, ctx.settings.interpolation),
         }
     }
 
     /// The eye-space position and unit shading normal at pixel `(x, y)`.
     #[inline]
     pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
-        let dx = (x - self.origin[0]) as f32;
-        let dy = (y - self.origin[1]) as f32;
-        let l = self.l0 + dx * self.ldx + dy * self.ldy;
-        let b = if self.perspective {
-            let q = l * self.inv_w;
-            q / q.element_sum()
-        } else {
-            l
-        };
+        let b = self.weights.at(x, y);
         let p = b.x * self.p[0] + b.y * self.p[1] + b.z * self.p[2];
         let n = (b.x * self.n[0] + b.y * self.n[1] + b.z * self.n[2]).normalize_or_zero();
         (p, n)
+    }
+}
+
+/// Gouraud: the unclamped vertex colours at a set-up triangle's three vertices, with its
+/// weight planes, for the colour-only path.
+#[derive(Clone, Copy)]
+struct TriColors {
+    c: [Vec3; 3],
+    weights: WeightPlanes,
+}
+
+impl TriColors {
+    fn new(inputs: &ShadeInputs, tri: &TriSetup) -> Self {
+        let ctx = inputs.ctx;
+        let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+        let colors = if tri.back_facing && ctx.settings.two_sided {
+            &inputs.vertices.color_back
+        } else {
+            &inputs.vertices.color_front
+        };
+        let (c0, c1, c2) = (colors[i0], colors[i1], colors[i2]);
+        TriColors {
+            c: tri.bary.map(|b| b.x * c0 + b.y * c1 + b.z * c2),
+            weights: WeightPlanes::new(tri, ctx.settings.interpolation),
+        }
+    }
+
+    #[inline]
+    fn at(&self, x: i32, y: i32) -> Vec3 {
+        let b = self.weights.at(x, y);
+        b.x * self.c[0] + b.y * self.c[1] + b.z * self.c[2]
     }
 }
 
@@ -282,6 +322,10 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
     let encoding = inputs.ctx.settings.encoding;
     let flat = inputs.ctx.settings.shading == Shading::Flat;
+    // Phong without eight-wide shading: the per-pixel reference.
+    if !flat && inputs.ctx.settings.shading == Shading::Phong {
+        return shade_tile_reference(inputs, rect, buf, target);
+    }
     let background = super::output::encode(inputs.ctx.settings.background, encoding);
     let width = (rect[2] - rect[0] + 1) as usize;
     // One tile row of background, copied wholesale over runs of uncovered pixels.
@@ -289,8 +333,10 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     for px in background_row.chunks_exact_mut(3) {
         px.copy_from_slice(&background);
     }
-    // The last triangle seen and its encoded flat colour: neighbours mostly share triangles.
+    // The last triangle seen and its encoded flat colour, or its Gouraud colours: neighbours
+    // mostly share triangles.
     let mut last: (u32, [u8; 3]) = (NO_TRIANGLE, background);
+    let mut gouraud: Option<(u32, TriColors)> = None;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         let ids = &buf.id[start..start + width];
@@ -306,17 +352,48 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
                 continue;
             }
             let id = ids[k];
-            let bytes = if flat && id == last.0 {
+            let x = rect[0] + k as i32;
+            let bytes = if flat {
+                if id != last.0 {
+                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                    last = (id, super::output::encode(tri.flat_color, encoding));
+                }
                 last.1
             } else {
-                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                let c = shade_pixel(inputs, tri, rect[0] + k as i32, y);
-                let bytes = super::output::encode(c, encoding);
-                last = (id, bytes);
-                bytes
+                let colors = match gouraud {
+                    Some(c) if c.0 == id => c.1,
+                    _ => {
+                        let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                        gouraud.insert((id, TriColors::new(inputs, tri))).1
+                    }
+                };
+                super::output::encode(colors.at(x, y), encoding)
             };
             row[3 * k..3 * k + 3].copy_from_slice(&bytes);
             k += 1;
+        }
+    }
+}
+
+/// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the eight-wide path.
+fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target: &FrameTarget) {
+    let encoding = inputs.ctx.settings.encoding;
+    let background = super::output::encode(inputs.ctx.settings.background, encoding);
+    let width = (rect[2] - rect[0] + 1) as usize;
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
+        // and `rect` lies inside the image.
+        let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
+        for (k, out) in row.chunks_exact_mut(3).enumerate() {
+            let id = buf.id[start + k];
+            let bytes = if id == NO_TRIANGLE {
+                background
+            } else {
+                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                super::output::encode(shade_pixel(inputs, tri, rect[0] + k as i32, y), encoding)
+            };
+            out.copy_from_slice(&bytes);
         }
     }
 }
