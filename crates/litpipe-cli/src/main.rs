@@ -3,11 +3,14 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use litpipe::{Encoding, Interpolation, RenderSettings, Renderer, Scene, Shading, SpecularModel};
 use litpipe_io::LoadError;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 mod aov;
+mod gallery;
+mod mesh_cmd;
 
 #[derive(Parser)]
 #[command(
@@ -49,6 +52,63 @@ enum Command {
         warmup: u32,
         #[command(flatten)]
         overrides: Overrides,
+    },
+    /// Render the lecture's figures and an index.html into a folder.
+    Gallery {
+        /// Output folder (created if missing).
+        #[arg(short, long, default_value = "gallery")]
+        output: PathBuf,
+        /// Render the scene files of this folder (edited copies of scenes/gallery) instead of
+        /// the built-in ones.
+        #[arg(long)]
+        scenes: Option<PathBuf>,
+        /// Only these figures, comma-separated ids (such as 09-diffuse,34-mach-bands).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Multiply every image side by this factor.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f32,
+        /// Worker threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+    /// Check or repair a mesh's topology (T-junctions, duplicates, winding).
+    Mesh {
+        #[command(subcommand)]
+        command: MeshCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum MeshCommand {
+    /// Print a JSON report: triangles, vertices, degenerate triangles, duplicate vertices,
+    /// non-manifold and boundary edges, faces wound against their neighbours, T-junctions.
+    Check {
+        /// A mesh file (.obj).
+        file: PathBuf,
+        /// Distance below which two points count as one (default: 1e-5 of the bounding box's
+        /// diagonal).
+        #[arg(long)]
+        tolerance: Option<f32>,
+    },
+    /// Weld duplicate vertices, split the long edge at every T-junction, recompute normals,
+    /// and write OBJ; prints a JSON summary.
+    Fix {
+        /// A mesh file (.obj).
+        file: PathBuf,
+        /// Output OBJ file.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Normals of the repaired mesh.
+        #[arg(long, value_enum, default_value = "average")]
+        normals: mesh_cmd::NormalsArg,
+        /// Split the normals where faces meet at more than this angle (degrees).
+        #[arg(long)]
+        crease_angle: Option<f32>,
+        /// Distance below which two points count as one (default: 1e-5 of the bounding box's
+        /// diagonal).
+        #[arg(long)]
+        tolerance: Option<f32>,
     },
 }
 
@@ -241,6 +301,45 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "threads": r.threads(),
             });
             println!("{json}");
+            Ok(())
+        }
+        Command::Gallery {
+            output,
+            scenes,
+            only,
+            scale,
+            threads,
+        } => {
+            let n = gallery::run(&gallery::Options {
+                output: output.clone(),
+                scenes,
+                only,
+                scale,
+                threads,
+                progress: true,
+            })
+            .map_err(Failure)?;
+            eprintln!(
+                "litpipe: wrote {n} figures and {}",
+                output.join("index.html").display()
+            );
+            Ok(())
+        }
+        Command::Mesh { command } => {
+            let json = match command {
+                MeshCommand::Check { file, tolerance } => mesh_cmd::check(&file, tolerance),
+                MeshCommand::Fix {
+                    file,
+                    output,
+                    normals,
+                    crease_angle,
+                    tolerance,
+                } => mesh_cmd::fix(&file, &output, normals, crease_angle, tolerance),
+            }
+            .map_err(Failure)?;
+            // A closed pipe (`| head`) is not an error worth a message.
+            let text = serde_json::to_string_pretty(&json).expect("JSON values print");
+            let _ = writeln!(std::io::stdout(), "{text}");
             Ok(())
         }
     }

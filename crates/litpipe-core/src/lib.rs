@@ -31,6 +31,8 @@ pub mod normals;
 pub mod pipeline;
 pub mod primitives;
 pub mod scene;
+pub mod specimens;
+pub mod topology;
 pub mod validate;
 
 pub use glam;

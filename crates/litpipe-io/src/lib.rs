@@ -2,7 +2,7 @@
 //!
 //! - [`scene_file`]: TOML scenes in the scene contract's format, with errors that point at the
 //!   line and column and suggest the nearest valid key;
-//! - [`mesh_file`]: OBJ meshes;
+//! - [`mesh_file`]: OBJ meshes; [`obj_writer`] writes them;
 //! - [`image`]: PNG files, written atomically;
 //! - [`framing`]: a default camera, lights and material for any mesh;
 //! - [`default_scene`]: the lecture's room (slides 19 and 20), embedded.
@@ -13,6 +13,7 @@ pub mod error;
 pub mod framing;
 pub mod image;
 pub mod mesh_file;
+pub mod obj_writer;
 pub mod scene_file;
 
 pub use error::{ErrorKind, LoadError};
