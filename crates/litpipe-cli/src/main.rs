@@ -135,6 +135,29 @@ struct Overrides {
     /// Worker threads (default: all cores); the image is the same for every count.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// SIMD level of Phong shading (default: the best this CPU has); every level gives the
+    /// same image.
+    #[arg(long, value_enum)]
+    simd: Option<SimdArg>,
+}
+
+#[derive(ValueEnum, Clone, Copy)]
+enum SimdArg {
+    Scalar,
+    Lanes8,
+    Avx2,
+    Avx512,
+}
+
+impl From<SimdArg> for litpipe::SimdLevel {
+    fn from(s: SimdArg) -> Self {
+        match s {
+            SimdArg::Scalar => litpipe::SimdLevel::Scalar,
+            SimdArg::Lanes8 => litpipe::SimdLevel::Lanes8,
+            SimdArg::Avx2 => litpipe::SimdLevel::Avx2,
+            SimdArg::Avx512 => litpipe::SimdLevel::Avx512,
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy)]
@@ -221,8 +244,12 @@ fn load(scene: Option<&Path>, overrides: &Overrides) -> Result<Scene, Failure> {
     Ok(scene)
 }
 
-fn renderer(threads: usize) -> Result<Renderer, Failure> {
-    Renderer::new(threads).map_err(|e| Failure(e.to_string()))
+fn renderer(overrides: &Overrides) -> Result<Renderer, Failure> {
+    let r = match overrides.simd {
+        None => Renderer::new(overrides.threads),
+        Some(level) => Renderer::with_simd(overrides.threads, level.into()),
+    };
+    r.map_err(|e| Failure(e.to_string()))
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -238,6 +265,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             specular: None,
             encoding: None,
             threads: 0,
+            simd: None,
         },
     });
     match command {
@@ -249,7 +277,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => {
             let aovs = aov::parse(&aov).map_err(Failure)?;
             let scene = load(scene.as_deref(), &overrides)?;
-            let frame = renderer(overrides.threads)?
+            let frame = renderer(&overrides)?
                 .render_with(&scene, aov::outputs(&aovs))
                 .map_err(|e| Failure(e.to_string()))?;
             aov::write_all(&aovs, &frame, &output, scene.render.encoding)?;
@@ -266,14 +294,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 return Err(Failure("--frames must be at least 1".into()));
             }
             let scene = load(Some(&scene), &overrides)?;
-            let r = renderer(overrides.threads)?;
+            let r = renderer(&overrides)?;
             let mut times = Vec::with_capacity(frames as usize);
-            let mut stats = Default::default();
+            // One frame reused throughout, as an application rendering frame after frame would.
+            let mut frame = litpipe::Frame::default();
             for k in 0..warmup + frames {
                 let start = Instant::now();
-                let frame = r.render(&scene).map_err(|e| Failure(e.to_string()))?;
+                r.render_into(&scene, litpipe::Outputs::default(), &mut frame)
+                    .map_err(|e| Failure(e.to_string()))?;
                 let ms = start.elapsed().as_secs_f64() * 1e3;
-                stats = frame.stats;
                 if k >= warmup {
                     times.push(ms);
                 }
@@ -291,14 +320,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "ms_min": times[0],
                 "ms_max": times[times.len() - 1],
                 "ms_mean": times.iter().sum::<f64>() / times.len() as f64,
-                "triangles": stats.triangles,
-                "triangles_rasterized": stats.triangles_rasterized,
+                "triangles": frame.stats.triangles,
+                "triangles_rasterized": frame.stats.triangles_rasterized,
                 "pixels": scene.render.width as u64 * scene.render.height as u64,
-                "pixels_shaded": stats.pixels_shaded,
+                "pixels_shaded": frame.stats.pixels_shaded,
                 "width": scene.render.width,
                 "height": scene.render.height,
                 "shading": format!("{:?}", scene.render.shading).to_lowercase(),
                 "threads": r.threads(),
+                "simd": r.simd().name(),
             });
             println!("{json}");
             Ok(())

@@ -392,3 +392,43 @@ fn aovs_are_written_and_add_up_to_the_linear_image() {
     let (_, _, dc, _) = read_pfm(&dir.path().join("o-depth.pfm"));
     assert_eq!(dc, 1);
 }
+
+#[test]
+fn every_simd_level_writes_the_same_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = scenes();
+    let teapot = scenes.join("teapot.toml");
+    let mut images = Vec::new();
+    for level in ["scalar", "lanes8", "avx2", "avx512"] {
+        let out = dir.path().join(format!("{level}.png"));
+        let o = litpipe(
+            &[
+                "render",
+                teapot.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--simd",
+                level,
+                "--width",
+                "160",
+                "--height",
+                "120",
+            ],
+            dir.path(),
+        );
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        if !o.status.success() {
+            // A CPU without the level says so in one line; every supported level must match.
+            assert!(stderr.contains("does not support SIMD level"), "{stderr}");
+            continue;
+        }
+        images.push((level, litpipe_io::image::read_png(&out).unwrap()));
+    }
+    assert!(
+        images.len() >= 2,
+        "at least scalar and lanes8 run everywhere"
+    );
+    for (level, image) in &images[1..] {
+        assert_eq!(image, &images[0].1, "{level} differs from scalar");
+    }
+}
