@@ -18,7 +18,7 @@ use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
-use crate::lanes::{F32x8, V3};
+use crate::lanes::{F32x8, Real, V3};
 use crate::lighting::{LaneMaterial, illuminate_lanes};
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
@@ -139,10 +139,32 @@ impl TriGeometry {
     /// The eye-space position and unit shading normal at pixel `(x, y)`.
     #[inline]
     pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
-        let b = self.weights.at(x, y);
-        let p = b.x * self.p[0] + b.y * self.p[1] + b.z * self.p[2];
-        let n = (b.x * self.n[0] + b.y * self.n[1] + b.z * self.n[2]).normalize_or_zero();
-        (p, n)
+        let dx = (x - self.weights.origin[0]) as f32;
+        let dy = (y - self.weights.origin[1]) as f32;
+        let (p, n) = self.at_lanes::<f32>(dx, dy);
+        (p.into(), n.into())
+    }
+
+    /// [`TriGeometry::at`] for one pixel per lane, `dx, dy` from the bounding box's corner:
+    /// the same operations in the same order for one lane or eight.
+    #[inline(always)]
+    pub(crate) fn at_lanes<R: Real>(&self, dx: R, dy: R) -> (V3<R>, V3<R>) {
+        let w = &self.weights;
+        let l = V3::splat(w.l0) + V3::splat(w.ldx) * dx + V3::splat(w.ldy) * dy;
+        let b = if w.perspective {
+            let q = l * V3::splat(w.inv_w);
+            let sum = q.x + q.y + q.z;
+            V3 {
+                x: q.x / sum,
+                y: q.y / sum,
+                z: q.z / sum,
+            }
+        } else {
+            l
+        };
+        let mix =
+            |v: &[Vec3; 3]| V3::splat(v[0]) * b.x + V3::splat(v[1]) * b.y + V3::splat(v[2]) * b.z;
+        (mix(&self.p), mix(&self.n).normalize_or_zero())
     }
 }
 
@@ -407,28 +429,9 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     let ctx = inputs.ctx;
     let width = (rect[2] - rect[0] + 1) as usize;
     let gb = &mut buf.gbuffer;
-    // Pass 1: geometry of the visible pixels, in row order; neighbours mostly share a triangle.
-    let mut count = 0;
-    let mut cached: Option<(u32, TriGeometry, u32)> = None;
-    for y in rect[1]..=rect[3] {
-        let start = ((y - rect[1]) as u32 * TILE) as usize;
-        for k in 0..width {
-            let id = buf.id[start + k];
-            if id == NO_TRIANGLE {
-                continue;
-            }
-            let (_, g, material) = match cached {
-                Some(c) if c.0 == id => c,
-                _ => {
-                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                    *cached.insert((id, TriGeometry::new(inputs, tri), material_of(inputs, tri)))
-                }
-            };
-            let (p, n) = g.at(rect[0] + k as i32, y);
-            gb.put(count, p, n, material);
-            count += 1;
-        }
-    }
+    // Pass 1: geometry of the visible pixels, in row order, eight at a time along runs of one
+    // triangle.
+    let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, gb);
     // Pad the last group of eight with copies of the last pixel.
     if count > 0 {
         for i in count..count.next_multiple_of(8) {
@@ -454,6 +457,83 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             }
         }
     }
+}
+
+/// Runs [`geometry_pass`] compiled for `level`; returns the number of visible pixels.
+fn geometry_dispatch(
+    level: SimdLevel,
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    gb: &mut GBuffer,
+) -> usize {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { geometry_pass_avx512(inputs, rect, ids, gb) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { geometry_pass_avx2(inputs, rect, ids, gb) }
+        }
+        _ => geometry_pass(inputs, rect, ids, gb),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn geometry_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
+    geometry_pass(inputs, rect, ids, gb)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn geometry_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
+    geometry_pass(inputs, rect, ids, gb)
+}
+
+/// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal and material into the
+/// G-buffer, in row order. Runs of pixels of one triangle go eight at a time; the last group of
+/// a run writes a few lanes past its end, which the next group overwrites (the G-buffer has
+/// room for them).
+#[inline(always)]
+fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
+    let width = (rect[2] - rect[0] + 1) as usize;
+    let mut count = 0;
+    let mut cached: Option<(u32, TriGeometry, u32)> = None;
+    let lane_offsets = F32x8([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        let row = &ids[start..start + width];
+        let mut k = 0;
+        while k < width {
+            let id = row[k];
+            if id == NO_TRIANGLE {
+                k += 1;
+                continue;
+            }
+            let run = row[k..].iter().take_while(|&&r| r == id).count();
+            let (_, g, material) = match cached {
+                Some(c) if c.0 == id => c,
+                _ => {
+                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
+                    *cached.insert((id, TriGeometry::new(inputs, tri), material_of(inputs, tri)))
+                }
+            };
+            let dy = (y - g.weights.origin[1]) as f32;
+            for group in (0..run).step_by(8) {
+                let dx0 = (rect[0] + (k + group) as i32 - g.weights.origin[0]) as f32;
+                let dx = F32x8::splat(dx0) + lane_offsets;
+                let (p, n) = g.at_lanes(dx, F32x8::splat(dy));
+                gb.put_lanes(count + group, &p, &n, material);
+            }
+            count += run;
+            k += run;
+        }
+    }
+    count
 }
 
 /// Runs [`light_groups`] compiled for `level`.
@@ -517,7 +597,6 @@ fn light_groups(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
 
 #[inline(always)]
 fn lane_material_splat(m: &crate::scene::Material) -> LaneMaterial<F32x8> {
-    use crate::lanes::Real;
     LaneMaterial {
         ambient_color: V3::splat(m.ambient_color),
         diffuse_color: V3::splat(m.diffuse_color),
@@ -580,15 +659,17 @@ impl GBuffer {
         }
     }
 
-    #[inline]
-    fn put(&mut self, i: usize, p: Vec3, n: Vec3, material: u32) {
-        self.px[i] = p.x;
-        self.py[i] = p.y;
-        self.pz[i] = p.z;
-        self.nx[i] = n.x;
-        self.ny[i] = n.y;
-        self.nz[i] = n.z;
-        self.material[i] = material;
+    /// Stores eight pixels from `i` on.
+    #[inline(always)]
+    fn put_lanes(&mut self, i: usize, p: &V3<F32x8>, n: &V3<F32x8>, material: u32) {
+        let lanes = i..i + 8;
+        self.px[lanes.clone()].copy_from_slice(&p.x.0);
+        self.py[lanes.clone()].copy_from_slice(&p.y.0);
+        self.pz[lanes.clone()].copy_from_slice(&p.z.0);
+        self.nx[lanes.clone()].copy_from_slice(&n.x.0);
+        self.ny[lanes.clone()].copy_from_slice(&n.y.0);
+        self.nz[lanes.clone()].copy_from_slice(&n.z.0);
+        self.material[lanes].fill(material);
     }
 
     fn copy_entry(&mut self, from: usize, to: usize) {
