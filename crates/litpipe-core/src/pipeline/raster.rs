@@ -10,7 +10,7 @@
 //! Names: `e0, e1, e2` are the edge functions at the current pixel, each biased by the
 //! top-left rule; stepping one pixel right adds `a * ONE`.
 
-use super::setup::{Chunk, ONE, TILE};
+use super::setup::{Chunk, ONE, SUBPIXEL_BITS, TILE};
 
 /// The visibility buffer's value for "no triangle".
 pub(crate) const NO_TRIANGLE: u32 = u32::MAX;
@@ -66,31 +66,42 @@ pub(crate) fn raster_tile(
             let x1 = tri.bbox[2].min(rect[2]);
             let y1 = tri.bbox[3].min(rect[3]);
             let [ea, eb, ec] = tri.edges;
-            let step = [ea.a * ONE, eb.a * ONE, ec.a * ONE];
+            // Steps per pixel. |a| < 2^24 inside the guard band, so `a * k` fits in i32 for
+            // every k within a tile.
+            let a = [ea.a as i32, eb.a as i32, ec.a as i32];
+            // Depth changes by this much per pixel to the right.
+            let dzdx = ONE as f32 * (eb.a as f32 * tri.dz[0] + ec.a as f32 * tri.dz[1]);
+            let n = (x1 - x0 + 1).max(0) as usize;
             for y in y0..=y1 {
-                // Biased edge functions at the first pixel of the row.
-                let mut e0 = ea.at_pixel(x0, y) + ea.bias;
-                let mut e1 = eb.at_pixel(x0, y) + eb.bias;
-                let mut e2 = ec.at_pixel(x0, y) + ec.bias;
-                let row = ((y - rect[1]) as u32 * TILE) as usize;
-                for x in x0..=x1 {
-                    if (e0 | e1 | e2) >= 0 {
-                        let i = row + (x - rect[0]) as usize;
+                // Biased edge functions at the first pixel of the row. A step adds 256 a, so
+                // e + 256 a k >= 0 exactly when (e >> 8) + a k >= 0 (llvmpipe's trick), which
+                // runs in i32 once e >> 8 is clamped to where its sign can no longer change.
+                let e = [
+                    ea.at_pixel(x0, y) + ea.bias,
+                    eb.at_pixel(x0, y) + eb.bias,
+                    ec.at_pixel(x0, y) + ec.bias,
+                ];
+                let q = e.map(|v| (v >> SUBPIXEL_BITS).clamp(-(1 << 30), 1 << 30) as i32);
+                // Depth at the first pixel from the unbiased weights of vertices 1 and 2.
+                let z_row = tri.z0
+                    + (e[1] - eb.bias) as f32 * tri.dz[0]
+                    + (e[2] - ec.bias) as f32 * tri.dz[1];
+                let start = ((y - rect[1]) as u32 * TILE) as usize + (x0 - rect[0]) as usize;
+                let depth = &mut buf.depth[start..start + n];
+                let ids = &mut buf.id[start..start + n];
+                let coverage = &mut buf.coverage[start..start + n];
+                for k in 0..n {
+                    let k32 = k as i32;
+                    if ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0 {
                         if count_coverage {
-                            buf.coverage[i] += 1;
+                            coverage[k] += 1;
                         }
-                        // Depth from the unbiased weights of vertices 1 and 2.
-                        let z = tri.z0
-                            + (e1 - eb.bias) as f32 * tri.dz[0]
-                            + (e2 - ec.bias) as f32 * tri.dz[1];
-                        if z < buf.depth[i] {
-                            buf.depth[i] = z;
-                            buf.id[i] = id;
+                        let z = z_row + k as f32 * dzdx;
+                        if z < depth[k] {
+                            depth[k] = z;
+                            ids[k] = id;
                         }
                     }
-                    e0 += step[0];
-                    e1 += step[1];
-                    e2 += step[2];
                 }
             }
         }
