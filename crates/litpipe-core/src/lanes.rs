@@ -10,16 +10,17 @@
 use glam::Vec3;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-/// `F32x8` whose lane `i` is `$e`. A plain indexed loop, not `array::from_fn`: the loop inlines
-/// into the AVX2 and AVX-512 functions and becomes one vector instruction, `from_fn` does not.
+/// `Lanes<N>` whose lane `i` is `$e`. A plain indexed loop, not `array::from_fn`: the loop
+/// inlines into the AVX2 and AVX-512 functions and becomes vector instructions, `from_fn` does
+/// not.
 macro_rules! lanes {
     (|$i:ident| $e:expr) => {{
-        let mut r = [0.0f32; 8];
+        let mut r = [0.0f32; N];
         #[allow(clippy::needless_range_loop)]
-        for $i in 0..8 {
+        for $i in 0..N {
             r[$i] = $e;
         }
-        F32x8(r)
+        Lanes(r)
     }};
 }
 
@@ -73,17 +74,28 @@ impl Real for f32 {
     }
 }
 
-/// Eight `f32` lanes.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[repr(C, align(32))]
-pub struct F32x8(pub [f32; 8]);
+/// `N` `f32` lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub struct Lanes<const N: usize>(pub [f32; N]);
+
+/// Eight lanes: one AVX2 register.
+pub type F32x8 = Lanes<8>;
+/// Sixteen lanes: one AVX-512 register.
+pub type F32x16 = Lanes<16>;
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Lanes([0.0; N])
+    }
+}
 
 macro_rules! lanewise {
     ($trait:ident, $fn:ident, $op:tt) => {
-        impl $trait for F32x8 {
-            type Output = F32x8;
+        impl<const N: usize> $trait for Lanes<N> {
+            type Output = Lanes<N>;
             #[inline(always)]
-            fn $fn(self, o: F32x8) -> F32x8 {
+            fn $fn(self, o: Lanes<N>) -> Lanes<N> {
                 lanes!(|i| self.0[i] $op o.0[i])
             }
         }
@@ -94,18 +106,18 @@ lanewise!(Sub, sub, -);
 lanewise!(Mul, mul, *);
 lanewise!(Div, div, /);
 
-impl Neg for F32x8 {
-    type Output = F32x8;
+impl<const N: usize> Neg for Lanes<N> {
+    type Output = Lanes<N>;
     #[inline(always)]
-    fn neg(self) -> F32x8 {
+    fn neg(self) -> Lanes<N> {
         lanes!(|i| -self.0[i])
     }
 }
 
-impl Real for F32x8 {
+impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn splat(v: f32) -> Self {
-        F32x8([v; 8])
+        Lanes([v; N])
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
@@ -259,7 +271,7 @@ impl From<V3<f32>> for Vec3 {
     }
 }
 
-impl V3<F32x8> {
+impl<const N: usize> V3<Lanes<N>> {
     /// Lane `i` as a `Vec3`.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Vec3 {
@@ -344,8 +356,8 @@ mod tests {
 
     #[test]
     fn eight_lanes_give_the_scalar_results() {
-        let a = F32x8([0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 0.999, 1.0]);
-        let e = F32x8([0.0, 1.0, 2.0, 7.5, 32.0, 80.0, 128.0, 3.0]);
+        let a = Lanes::<8>([0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 0.999, 1.0]);
+        let e = Lanes::<8>([0.0, 1.0, 2.0, 7.5, 32.0, 80.0, 128.0, 3.0]);
         let got = a.powf(e);
         for i in 0..8 {
             assert_eq!(got.0[i].to_bits(), pow(a.0[i], e.0[i]).to_bits());

@@ -18,7 +18,7 @@ use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
-use crate::lanes::{F32x8, Real, V3};
+use crate::lanes::{F32x8, Lanes, Real, V3};
 use crate::lighting::{LaneMaterial, illuminate_lanes};
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
@@ -432,9 +432,9 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     // Pass 1: geometry of the visible pixels, in row order, eight at a time along runs of one
     // triangle.
     let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, gb);
-    // Pad the last group of eight with copies of the last pixel.
+    // Pad the last group with copies of the last pixel.
     if count > 0 {
-        for i in count..count.next_multiple_of(8) {
+        for i in count..count.next_multiple_of(GROUP) {
             gb.copy_entry(count - 1, i);
         }
     }
@@ -503,7 +503,7 @@ fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer
     let width = (rect[2] - rect[0] + 1) as usize;
     let mut count = 0;
     let mut cached: Option<(u32, TriGeometry, u32)> = None;
-    let lane_offsets = F32x8([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let lane_offsets = Lanes::<8>([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         let row = &ids[start..start + width];
@@ -536,7 +536,7 @@ fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer
     count
 }
 
-/// Runs [`light_groups`] compiled for `level`.
+/// Runs [`light_groups`] compiled for `level`: sixteen lanes with AVX-512, eight otherwise.
 fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     match level {
         #[cfg(target_arch = "x86_64")]
@@ -549,28 +549,29 @@ fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: 
             // Safety: as above.
             unsafe { light_groups_avx2(gb, count, ctx) }
         }
-        _ => light_groups(gb, count, ctx),
+        _ => light_groups::<8>(gb, count, ctx),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn light_groups_avx2(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    light_groups(gb, count, ctx)
+    light_groups::<8>(gb, count, ctx)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    light_groups(gb, count, ctx)
+    light_groups::<16>(gb, count, ctx)
 }
 
-/// Pass 2 of [`shade_tile_lanes`]; inlined into each SIMD level's function.
+/// Pass 2 of [`shade_tile_lanes`], `N` pixels at a time; inlined into each SIMD level's
+/// function. The G-buffer is padded to a multiple of [`GROUP`] pixels.
 #[inline(always)]
-fn light_groups(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     let encoding = ctx.settings.encoding;
-    for base in (0..count).step_by(8) {
-        let load = |a: &[f32]| F32x8(a[base..base + 8].try_into().expect("eight lanes"));
+    for base in (0..count).step_by(N) {
+        let load = |a: &[f32]| Lanes::<N>(a[base..base + N].try_into().expect("N lanes"));
         let p = V3 {
             x: load(&gb.px),
             y: load(&gb.py),
@@ -581,7 +582,7 @@ fn light_groups(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
             y: load(&gb.ny),
             z: load(&gb.nz),
         };
-        let mats = &gb.material[base..base + 8];
+        let mats = &gb.material[base..base + N];
         let m = if mats.iter().all(|&m| m == mats[0]) {
             lane_material_splat(&ctx.materials[mats[0] as usize])
         } else {
@@ -589,30 +590,36 @@ fn light_groups(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
         };
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
-        for lane in 0..8 {
+        for lane in 0..N {
             gb.color[base + lane] = super::output::encode(c.lane(lane), encoding);
         }
     }
 }
 
+/// The widest group [`light_groups`] takes.
+const GROUP: usize = 16;
+
 #[inline(always)]
-fn lane_material_splat(m: &crate::scene::Material) -> LaneMaterial<F32x8> {
+fn lane_material_splat<const N: usize>(m: &crate::scene::Material) -> LaneMaterial<Lanes<N>> {
     LaneMaterial {
         ambient_color: V3::splat(m.ambient_color),
         diffuse_color: V3::splat(m.diffuse_color),
         specular_color: V3::splat(m.specular_color),
         emission: V3::splat(m.emission),
-        ka: F32x8::splat(m.ka),
-        kd: F32x8::splat(m.kd),
-        ks: F32x8::splat(m.ks),
-        shininess: F32x8::splat(m.shininess),
+        ka: Lanes::<N>::splat(m.ka),
+        kd: Lanes::<N>::splat(m.kd),
+        ks: Lanes::<N>::splat(m.ks),
+        shininess: Lanes::<N>::splat(m.shininess),
     }
 }
 
 #[inline(always)]
-fn lane_material_gather(ctx: &FrameContext, mats: &[u32]) -> LaneMaterial<F32x8> {
+fn lane_material_gather<const N: usize>(
+    ctx: &FrameContext,
+    mats: &[u32],
+) -> LaneMaterial<Lanes<N>> {
     let each = |f: &dyn Fn(&crate::scene::Material) -> f32| {
-        F32x8(std::array::from_fn(|i| f(&ctx.materials[mats[i] as usize])))
+        Lanes::<N>(std::array::from_fn(|i| f(&ctx.materials[mats[i] as usize])))
     };
     let v3 = |f: &dyn Fn(&crate::scene::Material) -> Vec3| V3 {
         x: each(&|m| f(m).x),
@@ -646,7 +653,7 @@ pub(crate) struct GBuffer {
 impl GBuffer {
     /// Room for a whole tile plus one padded group.
     pub fn new() -> Self {
-        let n = (TILE * TILE) as usize + 8;
+        let n = (TILE * TILE) as usize + GROUP;
         GBuffer {
             px: vec![0.0; n],
             py: vec![0.0; n],
