@@ -566,8 +566,6 @@ fn render_frame(
             let worker = rayon::current_thread_index()
                 .unwrap_or(0)
                 .min(tiles.len() - 1);
-            let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
-            let buf = &mut *guard;
             let tx = tile as u32 % viewport.tiles_x;
             let ty = tile as u32 / viewport.tiles_x;
             let rect = [
@@ -576,6 +574,13 @@ fn render_frame(
                 ((tx + 1) * setup::TILE).min(viewport.width) as i32 - 1,
                 ((ty + 1) * setup::TILE).min(viewport.height) as i32 - 1,
             ];
+            // A tile no triangle touches is background: no buffers to clear, nothing to shade.
+            if outputs.wants_only_color() && chunks.iter().all(|c| c.bins.tile(tile).is_empty()) {
+                shade::fill_background(&inputs, rect, &target);
+                return 0;
+            }
+            let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
+            let buf = &mut *guard;
             raster::raster_tile(chunks, tile, rect, buf, outputs.coverage);
             shade::shade_tile(&inputs, rect, buf, &target, outputs);
             buf.id

@@ -13,18 +13,30 @@ pub fn srgb_from_linear(v: f32) -> f32 {
     }
 }
 
+/// `clamp(v, 0, 1)` with NaN mapped to 0, the safer byte (`f32::clamp` keeps NaN). The same
+/// two operations per lane wherever colours are encoded.
+#[inline(always)]
+#[allow(clippy::manual_clamp)] // Deliberately not `clamp`: NaN must become 0.
+pub fn unit(v: f32) -> f32 {
+    f32::min(f32::max(v, 0.0), 1.0)
+}
+
+/// `round(255 v)` for `v` in [0, 1]: adding one half and truncating rounds half away from zero
+/// like `f32::round`, without the libm call `round` becomes on baseline x86-64.
+#[inline(always)]
+pub fn byte(v: f32) -> u8 {
+    (v * 255.0 + 0.5) as u8
+}
+
 /// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
 #[inline]
 pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
-    // `clamp` keeps NaN; map it to 0, the safer byte.
-    let v = if i.is_nan() { 0.0 } else { i.clamp(0.0, 1.0) };
+    let v = unit(i);
     let v = match encoding {
         Encoding::Linear => v,
         Encoding::Srgb => srgb_from_linear(v),
     };
-    // `v >= 0`, so adding one half and truncating rounds half away from zero, like
-    // `f32::round`, without the libm call `round` becomes on baseline x86-64.
-    (v * 255.0 + 0.5) as u8
+    byte(v)
 }
 
 /// A colour's three bytes.

@@ -397,6 +397,21 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
 }
 
+/// Writes the background colour over the whole of `rect`.
+pub(crate) fn fill_background(inputs: &ShadeInputs, rect: Rect, target: &FrameTarget) {
+    let background =
+        super::output::encode(inputs.ctx.settings.background, inputs.ctx.settings.encoding);
+    let width = (rect[2] - rect[0] + 1) as usize;
+    for y in rect[1]..=rect[3] {
+        // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
+        // and `rect` lies inside the image.
+        let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
+        for out in row.chunks_exact_mut(3) {
+            out.copy_from_slice(&background);
+        }
+    }
+}
+
 /// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the eight-wide path.
 fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target: &FrameTarget) {
     let encoding = inputs.ctx.settings.encoding;
@@ -590,8 +605,27 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         };
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
-        for lane in 0..N {
-            gb.color[base + lane] = super::output::encode(c.lane(lane), encoding);
+        match encoding {
+            // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
+            crate::scene::Encoding::Linear => {
+                let bytes = |v: Lanes<N>| {
+                    let mut r = [0u8; N];
+                    #[allow(clippy::needless_range_loop)] // Indexed so that it vectorises.
+                    for i in 0..N {
+                        r[i] = super::output::byte(super::output::unit(v.0[i]));
+                    }
+                    r
+                };
+                let (r, g, b) = (bytes(c.x), bytes(c.y), bytes(c.z));
+                for lane in 0..N {
+                    gb.color[base + lane] = [r[lane], g[lane], b[lane]];
+                }
+            }
+            crate::scene::Encoding::Srgb => {
+                for lane in 0..N {
+                    gb.color[base + lane] = super::output::encode(c.lane(lane), encoding);
+                }
+            }
         }
     }
 }
