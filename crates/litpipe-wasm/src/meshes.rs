@@ -162,51 +162,10 @@ pub fn t_junction() -> Mesh {
     Mesh::with_normals(positions, normals, triangles).expect("the T-junction patch is valid")
 }
 
-/// Parses the text of a Wavefront OBJ file: polygons become triangle fans, every group and
-/// object is merged, and the `vn` normals are kept when every face has them.
+/// Parses the text of a Wavefront OBJ file with the command line's reader
+/// (`litpipe_io::mesh_file::parse_obj`): polygons become triangle fans, every group and object
+/// is merged, and the `vn` normals are kept when every face has them.
 pub fn parse_obj(text: &str) -> Result<Mesh, String> {
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, _materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| format!("malformed OBJ: {e}"))?;
-    let all_have_normals = models
-        .iter()
-        .all(|m| m.mesh.indices.is_empty() || m.mesh.normals.len() == m.mesh.positions.len());
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    let mut triangles = Vec::new();
-    for model in &models {
-        let m = &model.mesh;
-        let base = positions.len() as u32;
-        positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        if all_have_normals {
-            normals.extend(
-                m.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::new(n[0], n[1], n[2])),
-            );
-        }
-        triangles.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-        );
-    }
-    if triangles.is_empty() {
-        return Err("the OBJ file has no faces".to_owned());
-    }
-    if !all_have_normals {
-        normals.clear();
-    }
-    Mesh::with_normals(positions, normals, triangles).map_err(|e| format!("invalid OBJ mesh: {e}"))
+    litpipe_io::mesh_file::parse_obj(std::path::Path::new("the dropped OBJ file"), text)
+        .map_err(|e| e.to_string())
 }
