@@ -382,31 +382,69 @@ fn images_are_identical_on_every_simd_level() {
         },
     );
     torus_object.transform.rotate = Vec3::new(60.0, 0.0, 0.0);
-    for (specular, viewer) in [
-        (SpecularModel::Phong, Viewer::Local),
-        (SpecularModel::Blinn, Viewer::Infinite),
-    ] {
-        let mut r = settings(199, 143, Shading::Phong);
+    // A square turned away from the camera: only its back face shows, lit from behind.
+    let mut back = object(
+        Primitive::Plane {
+            size: 2.0,
+            subdivisions: 6,
+        }
+        .mesh(),
+        shiny(),
+    );
+    back.transform = Transform {
+        scale: Vec3::splat(0.5),
+        rotate: Vec3::new(-100.0, 0.0, 0.0),
+        translate: Vec3::new(-0.75, -0.6, -1.0),
+    };
+    // Phong evaluates the equation per pixel, Gouraud per vertex, flat per triangle: each at
+    // the renderer's SIMD level.
+    let cases = [
+        (Shading::Phong, SpecularModel::Phong, Viewer::Local),
+        (Shading::Phong, SpecularModel::Blinn, Viewer::Infinite),
+        (Shading::Gouraud, SpecularModel::Phong, Viewer::Local),
+        (Shading::Flat, SpecularModel::Blinn, Viewer::Local),
+    ];
+    for (shading, specular, viewer) in cases {
+        let mut r = settings(199, 143, shading);
         r.specular = specular;
         r.viewer = viewer;
         r.two_sided = true;
         let s = scene(
             r,
             ortho_camera(2.4),
-            vec![object(sphere.clone(), shiny()), torus_object.clone()],
+            vec![
+                object(sphere.clone(), shiny()),
+                torus_object.clone(),
+                back.clone(),
+            ],
             lights.clone(),
             Vec3::splat(0.2),
         );
-        let reference = Renderer::with_simd(2, SimdLevel::Scalar)
-            .unwrap()
-            .render(&s)
-            .unwrap();
+        let linear = Outputs {
+            linear: true,
+            ..Outputs::default()
+        };
+        let scalar = Renderer::with_simd(2, SimdLevel::Scalar).unwrap();
+        let reference = scalar.render(&s).unwrap();
+        let reference_linear = scalar.render_with(&s, linear).unwrap().linear;
         assert!(reference.stats.pixels_shaded > 5000);
         for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
-            let frame = Renderer::with_simd(2, level).unwrap().render(&s).unwrap();
+            let renderer = Renderer::with_simd(2, level).unwrap();
+            let frame = renderer.render(&s).unwrap();
+            let differing = frame
+                .color
+                .iter()
+                .zip(&reference.color)
+                .filter(|(a, b)| a != b)
+                .count();
             assert_eq!(
-                frame.color, reference.color,
-                "{level:?} with {specular:?}, {viewer:?}"
+                differing, 0,
+                "bytes that differ at {level:?} with {shading:?}, {specular:?}, {viewer:?}"
+            );
+            let frame_linear = renderer.render_with(&s, linear).unwrap().linear;
+            assert!(
+                frame_linear == reference_linear,
+                "linear output of {level:?} with {shading:?}, {specular:?}, {viewer:?}"
             );
         }
     }

@@ -10,6 +10,7 @@
 //! Data between stages lives in flat arrays owned by the [`Renderer`] and reused from frame to
 //! frame; the per-pixel loops do no allocation and no dynamic dispatch.
 
+pub(crate) mod batch;
 pub(crate) mod clip;
 pub mod output;
 pub(crate) mod raster;
@@ -338,7 +339,6 @@ pub enum RenderError {
 #[derive(Default)]
 struct Scratch {
     vertices: vertex::VertexStream,
-    triangles: vertex::TriangleStream,
     objects: Vec<vertex::ObjectInfo>,
     /// One set of tile buffers per worker thread, indexed by rayon's thread index.
     tiles: Vec<Mutex<raster::TileBuffers>>,
@@ -454,7 +454,6 @@ fn render_frame(
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let Scratch {
         vertices,
-        triangles,
         objects,
         tiles,
         chunks,
@@ -465,25 +464,18 @@ fn render_frame(
     }
 
     // 1. Vertex stage.
-    vertex::run(scene, &ctx, &viewport, vertices, triangles, objects);
+    vertex::run(scene, &ctx, &viewport, vertices, objects);
+    let triangles = vertex::Triangles { scene, objects };
 
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
-    let n_triangles = triangles.indices.len();
+    let n_triangles = triangles.len();
     let n_chunks = n_triangles.div_ceil(setup::CHUNK);
     chunks.resize_with(n_chunks.max(chunks.len()), setup::Chunk::default);
     let chunks = &mut chunks[..n_chunks];
     chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
         let start = c * setup::CHUNK;
         let end = (start + setup::CHUNK).min(n_triangles);
-        setup::setup_chunk(
-            start..end,
-            &ctx,
-            &viewport,
-            vertices,
-            triangles,
-            objects,
-            chunk,
-        );
+        setup::setup_chunk(start..end, &ctx, &viewport, vertices, triangles, chunk);
     });
 
     // 4-6. Per tile: raster, shade, output.
@@ -556,7 +548,6 @@ fn render_frame(
         ctx: &ctx,
         vertices,
         triangles,
-        objects,
         chunks,
     };
     let shaded: usize = (0..viewport.n_tiles())

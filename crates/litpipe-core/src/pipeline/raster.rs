@@ -61,14 +61,16 @@ pub(crate) fn raster_tile(
             let tri = &chunk.tris[local as usize];
             let id = (chunk_index as u32) << 16 | local as u32;
             // The part of the triangle's bounding box inside this tile.
-            let x0 = tri.bbox[0].max(rect[0]);
-            let y0 = tri.bbox[1].max(rect[1]);
-            let x1 = tri.bbox[2].min(rect[2]);
-            let y1 = tri.bbox[3].min(rect[3]);
+            let bbox = tri.bbox();
+            let x0 = bbox[0].max(rect[0]);
+            let y0 = bbox[1].max(rect[1]);
+            let x1 = bbox[2].min(rect[2]);
+            let y1 = bbox[3].min(rect[3]);
             let [ea, eb, ec] = tri.edges;
+            let bias = [tri.bias(0), tri.bias(1), tri.bias(2)];
             // Steps per pixel. |a| < 2^24 inside the guard band, so `a * k` fits in i32 for
             // every k within a tile.
-            let a = [ea.a as i32, eb.a as i32, ec.a as i32];
+            let a = [ea.a, eb.a, ec.a];
             // Depth changes by this much per pixel to the right.
             let dzdx = ONE as f32 * (eb.a as f32 * tri.dz[0] + ec.a as f32 * tri.dz[1]);
             let n = (x1 - x0 + 1).max(0) as usize;
@@ -77,15 +79,15 @@ pub(crate) fn raster_tile(
                 // e + 256 a k >= 0 exactly when (e >> 8) + a k >= 0 (llvmpipe's trick), which
                 // runs in i32 once e >> 8 is clamped to where its sign can no longer change.
                 let e = [
-                    ea.at_pixel(x0, y) + ea.bias,
-                    eb.at_pixel(x0, y) + eb.bias,
-                    ec.at_pixel(x0, y) + ec.bias,
+                    ea.at_pixel(x0, y) + bias[0],
+                    eb.at_pixel(x0, y) + bias[1],
+                    ec.at_pixel(x0, y) + bias[2],
                 ];
                 let q = e.map(|v| (v >> SUBPIXEL_BITS).clamp(-(1 << 30), 1 << 30) as i32);
                 // Depth at the first pixel from the unbiased weights of vertices 1 and 2.
                 let z_row = tri.z0
-                    + (e[1] - eb.bias) as f32 * tri.dz[0]
-                    + (e[2] - ec.bias) as f32 * tri.dz[1];
+                    + (e[1] - bias[1]) as f32 * tri.dz[0]
+                    + (e[2] - bias[2]) as f32 * tri.dz[1];
                 let start = ((y - rect[1]) as u32 * TILE) as usize + (x0 - rect[0]) as usize;
                 let depth = &mut buf.depth[start..start + n];
                 let ids = &mut buf.id[start..start + n];

@@ -21,9 +21,9 @@
 //! parallel; each chunk keeps its triangles and bins in submission order, and the tile stage
 //! replays the chunks in order, so the image never depends on the thread count.
 
-use super::FrameContext;
 use super::clip::{self, ClipVertex};
-use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
+use super::vertex::{Triangles, VertexStream};
+use super::{FrameContext, batch};
 use crate::lighting::{Sample, illuminate_sample};
 use crate::normals::face_normal;
 use crate::scene::{Cull, Shading};
@@ -80,67 +80,104 @@ impl Viewport {
     }
 }
 
-/// An edge function `E(x, y) = a x + b y + c` over fixed-point coordinates.
+/// An edge function `E(x, y) = a x + b y + c` over fixed-point coordinates. Inside the guard
+/// band `|a|, |b| < 2^24`, so they are kept in `i32`; `c` needs up to 48 bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Edge {
     /// Change per sub-pixel step in x.
-    pub a: i64,
+    pub a: i32,
     /// Change per sub-pixel step in y.
-    pub b: i64,
+    pub b: i32,
     /// The constant.
     pub c: i64,
-    /// 0 for a top or left edge, -1 otherwise: the top-left rule.
-    pub bias: i64,
 }
 
 impl Edge {
     /// The edge from `p` to `q`; positive on its left in y-down coordinates, i.e. inside a
     /// triangle of positive area.
-    fn new(p: [i64; 2], q: [i64; 2]) -> Self {
-        let dx = q[0] - p[0];
-        let dy = q[1] - p[1];
-        let a = -dy;
-        let b = dx;
-        // A top edge is horizontal with the inside below it (dx > 0 here); a left edge goes up.
-        let top_left = dy < 0 || (dy == 0 && dx > 0);
+    #[inline(always)]
+    fn new(p: [i32; 2], q: [i32; 2]) -> Self {
+        let a = p[1] - q[1];
+        let b = q[0] - p[0];
         Edge {
             a,
             b,
-            c: -(a * p[0] + b * p[1]),
-            bias: if top_left { 0 } else { -1 },
+            c: -(a as i64 * p[0] as i64 + b as i64 * p[1] as i64),
         }
+    }
+
+    /// Whether the edge from `p` to `q` is a top or a left edge: a top edge is horizontal
+    /// with the inside below it (`dx > 0` here); a left edge goes up.
+    #[inline(always)]
+    fn is_top_left(p: [i32; 2], q: [i32; 2]) -> bool {
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        dy < 0 || (dy == 0 && dx > 0)
     }
 
     /// The value at the centre of pixel `(x, y)`.
     #[inline]
     pub fn at_pixel(&self, x: i32, y: i32) -> i64 {
-        self.a * (x as i64 * ONE + HALF) + self.b * (y as i64 * ONE + HALF) + self.c
+        self.a as i64 * (x as i64 * ONE + HALF) + self.b as i64 * (y as i64 * ONE + HALF) + self.c
     }
 }
 
-/// A triangle ready for rasterization.
+/// `TriSetup::clipped` of a triangle that was not clipped: its vertices are the original
+/// triangle's, with weights `(1, 0, 0)`, `(0, 1, 0)`, `(0, 0, 1)`.
+pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
+
+/// A triangle ready for rasterization. Kept small (104 bytes): a 1M-triangle frame writes and
+/// reads back one per visible triangle. What only some triangles need lives beside it in the
+/// [`Chunk`]: the weights of clipped triangles' corners and flat colours.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TriSetup {
     /// Edge `i` is opposite vertex `i`; `E_i / area2` is vertex `i`'s screen-space weight.
     pub edges: [Edge; 3],
-    /// `1 / (2 * area)` in fixed-point units.
-    pub inv_area2: f32,
-    /// Pixel bounding box, clamped to the viewport: `x0..=x1`, `y0..=y1`.
-    pub bbox: [i32; 4],
     /// Window depth at vertex 0.
     pub z0: f32,
     /// Depth change per unit of `E_1` and of `E_2`.
     pub dz: [f32; 2],
+    /// `1 / (2 * area)` in fixed-point units.
+    pub inv_area2: f32,
     /// `1 / w` at the three vertices, for perspective-correct interpolation.
     pub inv_w: [f32; 3],
-    /// Weights of the original triangle's vertices at each of the three vertices.
-    pub bary: [Vec3; 3],
-    /// Index of the original triangle in the triangle stream.
-    pub triangle: u32,
+    /// Pixel bounding box, clamped to the viewport: `x0..=x1`, `y0..=y1`.
+    bbox: [u16; 4],
+    /// The object the triangle belongs to.
+    pub object: u32,
+    /// The original triangle's index in its object's mesh.
+    pub local: u32,
+    /// Index into `Chunk::clipped_bary`, or [`NOT_CLIPPED`].
+    pub clipped: u32,
+    /// Bit `i`: edge `i` is not a top or left edge; bit 3: the triangle faces away; bit 4:
+    /// vertices 1 and 2 were swapped.
+    flags: u8,
+}
+
+impl TriSetup {
+    /// The pixel bounding box `[x0, y0, x1, y1]`, inclusive.
+    #[inline(always)]
+    pub fn bbox(&self) -> [i32; 4] {
+        self.bbox.map(i32::from)
+    }
+
+    /// The top-left rule's bias of edge `i`: 0 for a top or left edge, -1 otherwise.
+    #[inline(always)]
+    pub fn bias(&self, i: usize) -> i64 {
+        -(((self.flags >> i) & 1) as i64)
+    }
+
     /// Whether the triangle faces away from the eye.
-    pub back_facing: bool,
-    /// Flat shading: the unclamped colour of the whole triangle.
-    pub flat_color: Vec3,
+    #[inline(always)]
+    pub fn back_facing(&self) -> bool {
+        self.flags & 8 != 0
+    }
+
+    /// Whether vertices 1 and 2 were swapped to make the area positive: an unclipped
+    /// triangle's corners are then the original triangle's vertices 0, 2, 1.
+    #[inline(always)]
+    pub fn swapped(&self) -> bool {
+        self.flags & SWAPPED != 0
+    }
 }
 
 /// Tiles' lists of triangles, one chunk's worth: a compressed sparse row layout.
@@ -169,69 +206,145 @@ pub(crate) struct Chunk {
     pub tris: Vec<TriSetup>,
     /// Their tiles.
     pub bins: Bins,
+    /// Clipped triangles: the original triangle's weights at each of the three corners.
+    pub clipped_bary: Vec<[Vec3; 3]>,
+    /// Flat shading: each triangle's unclamped colour, parallel to `tris`.
+    pub flat_colors: Vec<Vec3>,
     /// Flat shading with term images: each triangle's terms, parallel to `tris`.
     pub flat_samples: Vec<Sample>,
+    /// Flat shading: centroids, face normals and materials, parallel to `tris`; kept to reuse
+    /// the memory.
+    flat_points: Vec<Vec3>,
+    flat_normals: Vec<Vec3>,
+    flat_materials: Vec<u32>,
     /// (tile, local triangle) pairs before sorting; kept to reuse the memory.
     pairs: Vec<(u32, u16)>,
 }
 
-/// Sets up triangles `range` of the stream into `out`.
+impl Chunk {
+    /// The original triangle's weights at the three corners of `tri`.
+    #[inline]
+    pub fn bary(&self, tri: &TriSetup) -> Option<&[Vec3; 3]> {
+        (tri.clipped != NOT_CLIPPED).then(|| &self.clipped_bary[tri.clipped as usize])
+    }
+}
+
+/// Sets up triangles `range` of the frame's sequence into `out`.
 pub(crate) fn setup_chunk(
     range: std::ops::Range<usize>,
     ctx: &FrameContext,
     viewport: &Viewport,
     vertices: &VertexStream,
-    triangles: &TriangleStream,
-    objects: &[ObjectInfo],
+    triangles: Triangles,
     out: &mut Chunk,
 ) {
     out.tris.clear();
+    out.clipped_bary.clear();
+    out.flat_colors.clear();
     out.flat_samples.clear();
+    out.flat_points.clear();
+    out.flat_normals.clear();
+    out.flat_materials.clear();
     out.pairs.clear();
-    for t in range {
-        let indices = triangles.indices[t];
-        let object = objects[triangles.object[t] as usize];
-        let codes = indices.map(|i| vertices.outcode[i as usize]);
-        if codes[0] & codes[1] & codes[2] != 0 {
-            continue; // Trivially outside one plane.
-        }
-        let mut flat_color = None;
-        let mut emit = |screen: [ScreenVertex; 3], bary: [Vec3; 3], out: &mut Chunk| {
-            let Some(mut tri) = setup_triangle(
-                screen,
-                bary,
-                viewport,
-                object.mirrored,
-                ctx.settings.cull,
-                t as u32,
-            ) else {
-                return;
-            };
-            if ctx.settings.shading == Shading::Flat {
-                let sample: Sample = *flat_color.get_or_insert_with(|| {
-                    flat_shade(ctx, vertices, indices, object, tri.back_facing)
-                });
-                tri.flat_color = sample.terms.total();
-                if ctx.terms {
-                    out.flat_samples.push(sample);
+    let flat = ctx.settings.shading == Shading::Flat;
+    let objects = triangles.objects;
+    // The last object starting at or before the range (earlier ones with the same start are
+    // empty).
+    let mut o = objects
+        .partition_point(|ob| ob.triangle_base as usize <= range.start)
+        .saturating_sub(1);
+    let mut t = range.start;
+    while t < range.end {
+        let object = objects[o];
+        let mesh = triangles.scene.objects[o].mesh.triangles();
+        let base = object.vertex_base as usize;
+        let first = object.triangle_base as usize;
+        let end = (first + mesh.len()).min(range.end);
+        let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
+        for (local, corners) in mesh[t - first..end - first].iter().enumerate() {
+            let local = (t - first + local) as u32;
+            let [i0, i1, i2] = corners.map(|i| base + i as usize);
+            let codes = [
+                vertices.outcode[i0],
+                vertices.outcode[i1],
+                vertices.outcode[i2],
+            ];
+            if codes[0] & codes[1] & codes[2] != 0 {
+                continue; // Trivially outside one plane.
+            }
+            let before = out.tris.len();
+            if codes[0] | codes[1] | codes[2] == 0 {
+                // Inside the guard band and the depth range: projected once per vertex already.
+                let s = &vertices.screen;
+                if let Some(tri) = setup_triangle(
+                    [&s[i0], &s[i1], &s[i2]],
+                    viewport,
+                    mirrored,
+                    cull,
+                    [o as u32, local],
+                ) {
+                    bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
+                    out.tris.push(tri);
+                }
+            } else {
+                let c = &vertices.clip;
+                let clipped = clip::clip_triangle([c[i0], c[i1], c[i2]], codes, viewport.guard);
+                for corners in clipped.triangles() {
+                    let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
+                    let [Some(a), Some(b), Some(c)] = projected else {
+                        continue;
+                    };
+                    let Some(mut tri) =
+                        setup_triangle([&a, &b, &c], viewport, mirrored, cull, [o as u32, local])
+                    else {
+                        continue;
+                    };
+                    let mut bary = corners.map(|c| c.bary);
+                    if tri.flags & SWAPPED != 0 {
+                        bary.swap(1, 2);
+                    }
+                    tri.clipped = out.clipped_bary.len() as u32;
+                    out.clipped_bary.push(bary);
+                    bin_triangle(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
+                    out.tris.push(tri);
                 }
             }
-            let local = out.tris.len() as u16;
-            bin_triangle(&tri, viewport, local, &mut out.pairs);
-            out.tris.push(tri);
-        };
-        if codes[0] | codes[1] | codes[2] == 0 {
-            // Inside the guard band and the depth range: projected once per vertex already.
-            let screen = indices.map(|i| vertices.screen[i as usize]);
-            emit(screen, [Vec3::X, Vec3::Y, Vec3::Z], out);
-        } else {
-            let clip_pos = indices.map(|i| vertices.clip[i as usize]);
-            let clipped = clip::clip_triangle(clip_pos, codes, viewport.guard);
-            for corners in clipped.triangles() {
-                let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
-                if let [Some(a), Some(b), Some(c)] = projected {
-                    emit([a, b, c], corners.map(|c| c.bary), out);
+            if flat {
+                for k in before..out.tris.len() {
+                    let back_facing = out.tris[k].back_facing();
+                    let (centroid, normal) =
+                        flat_geometry(ctx, vertices, [i0, i1, i2], mirrored, back_facing);
+                    out.flat_points.push(centroid);
+                    out.flat_normals.push(normal);
+                    out.flat_materials.push(object.material);
                 }
+            }
+        }
+        t = end;
+        o += 1;
+    }
+    if flat {
+        // The equation once per triangle, with the face normal, at the centroid: many at a time.
+        out.flat_colors.resize(out.tris.len(), Vec3::ZERO);
+        batch::illuminate_points(
+            ctx,
+            batch::Materials::PerPoint(&out.flat_materials),
+            &out.flat_points,
+            &out.flat_normals,
+            1.0,
+            &mut out.flat_colors,
+        );
+        if ctx.terms {
+            for k in 0..out.tris.len() {
+                out.flat_samples.push(illuminate_sample(
+                    out.flat_points[k],
+                    out.flat_normals[k],
+                    &ctx.materials[out.flat_materials[k] as usize],
+                    ctx.ambient,
+                    &ctx.lights,
+                    &ctx.model,
+                    ctx.chosen_light,
+                ));
             }
         }
     }
@@ -241,8 +354,9 @@ pub(crate) fn setup_chunk(
 /// A vertex after the perspective divide and the viewport transform, snapped.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct ScreenVertex {
-    /// 16.8 fixed-point pixel coordinates, row 0 at the top.
-    pub xy: [i64; 2],
+    /// 16.8 fixed-point pixel coordinates, row 0 at the top; below 2^23 in magnitude inside
+    /// the guard band.
+    pub xy: [i32; 2],
     /// Window depth in [0, 1].
     pub z: f32,
     /// `1 / w`.
@@ -270,23 +384,24 @@ pub(crate) fn project(p: Vec4, viewport: &Viewport) -> Option<ScreenVertex> {
     })
 }
 
-/// Snaps, culls and builds the edge functions of one projected triangle whose vertices have
-/// the original triangle's weights `bary`.
+/// `TriSetup::flags` bit: vertices 1 and 2 were swapped to make the area positive.
+const SWAPPED: u8 = 16;
+
+/// Snaps, culls and builds the edge functions of one projected triangle; `id` is its object
+/// and its index in the object's mesh.
+#[inline(always)]
 fn setup_triangle(
-    screen: [ScreenVertex; 3],
-    mut bary: [Vec3; 3],
+    screen: [&ScreenVertex; 3],
     viewport: &Viewport,
     mirrored: bool,
     cull: Cull,
-    triangle: u32,
+    id: [u32; 2],
 ) -> Option<TriSetup> {
-    let mut fixed = screen.map(|v| v.xy);
-    let mut z = screen.map(|v| v.z);
-    let mut inv_w = screen.map(|v| v.inv_w);
-
+    let [v0, v1, v2] = screen;
     // Twice the signed area, exactly. Negative means counter-clockwise in NDC: a front face.
-    let area2 = (fixed[1][0] - fixed[0][0]) * (fixed[2][1] - fixed[0][1])
-        - (fixed[1][1] - fixed[0][1]) * (fixed[2][0] - fixed[0][0]);
+    let d1 = [(v1.xy[0] - v0.xy[0]) as i64, (v1.xy[1] - v0.xy[1]) as i64];
+    let d2 = [(v2.xy[0] - v0.xy[0]) as i64, (v2.xy[1] - v0.xy[1]) as i64];
+    let area2 = d1[0] * d2[1] - d1[1] * d2[0];
     if area2 == 0 {
         return None; // Degenerate on the pixel grid: no sample can be inside.
     }
@@ -296,25 +411,24 @@ fn setup_triangle(
         Cull::Front if !back_facing => return None,
         _ => {}
     }
-    let area2 = if area2 < 0 {
-        fixed.swap(1, 2);
-        z.swap(1, 2);
-        inv_w.swap(1, 2);
-        bary.swap(1, 2);
-        -area2
+    // Reorder to positive area.
+    let (v1, v2, area2, swapped) = if area2 < 0 {
+        (v2, v1, -area2, SWAPPED)
     } else {
-        area2
+        (v1, v2, area2, 0)
     };
+    let fixed = [v0.xy, v1.xy, v2.xy];
 
-    // Pixels whose centre can be inside: 256 x + 128 within [min, max].
-    let min = |d: usize| fixed.iter().map(|p| p[d]).min().unwrap();
-    let max = |d: usize| fixed.iter().map(|p| p[d]).max().unwrap();
-    let first = |v: i64| (v - HALF).div_euclid(ONE) + i64::from((v - HALF).rem_euclid(ONE) != 0);
-    let last = |v: i64| (v - HALF).div_euclid(ONE);
+    // Pixels whose centre can be inside: 256 x + 128 within [min, max]. The shifts are floor
+    // divisions by ONE.
+    let min = |d: usize| fixed[0][d].min(fixed[1][d]).min(fixed[2][d]);
+    let max = |d: usize| fixed[0][d].max(fixed[1][d]).max(fixed[2][d]);
+    let first = |v: i32| (v - HALF as i32 + ONE as i32 - 1) >> SUBPIXEL_BITS;
+    let last = |v: i32| (v - HALF as i32) >> SUBPIXEL_BITS;
     let x0 = first(min(0)).max(0);
     let y0 = first(min(1)).max(0);
-    let x1 = last(max(0)).min(viewport.width as i64 - 1);
-    let y1 = last(max(1)).min(viewport.height as i64 - 1);
+    let x1 = last(max(0)).min(viewport.width as i32 - 1);
+    let y1 = last(max(1)).min(viewport.height as i32 - 1);
     if x0 > x1 || y0 > y1 {
         return None; // No pixel centre in the bounding box.
     }
@@ -325,21 +439,29 @@ fn setup_triangle(
         Edge::new(fixed[0], fixed[1]),
     ];
     debug_assert_eq!(
-        edges[0].a * fixed[0][0] + edges[0].b * fixed[0][1] + edges[0].c,
+        edges[0].a as i64 * fixed[0][0] as i64
+            + edges[0].b as i64 * fixed[0][1] as i64
+            + edges[0].c,
         area2
     );
+    let not_top_left = |p, q| u8::from(!Edge::is_top_left(p, q));
+    let flags = not_top_left(fixed[1], fixed[2])
+        | not_top_left(fixed[2], fixed[0]) << 1
+        | not_top_left(fixed[0], fixed[1]) << 2
+        | u8::from(back_facing) << 3
+        | swapped;
     let inv_area2 = (1.0 / area2 as f64) as f32;
     Some(TriSetup {
         edges,
+        z0: v0.z,
+        dz: [(v1.z - v0.z) * inv_area2, (v2.z - v0.z) * inv_area2],
         inv_area2,
-        bbox: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
-        z0: z[0],
-        dz: [(z[1] - z[0]) * inv_area2, (z[2] - z[0]) * inv_area2],
-        inv_w,
-        bary,
-        triangle,
-        back_facing,
-        flat_color: Vec3::ZERO,
+        inv_w: [v0.inv_w, v1.inv_w, v2.inv_w],
+        bbox: [x0 as u16, y0 as u16, x1 as u16, y1 as u16],
+        object: id[0],
+        local: id[1],
+        clipped: NOT_CLIPPED,
+        flags,
     })
 }
 
@@ -347,67 +469,61 @@ fn setup_triangle(
 /// the libm call `f32::round` becomes on baseline x86-64. Every vertex goes through this one
 /// function, so a shared vertex snaps to the same point in every triangle.
 #[inline]
-fn snap(v: f32) -> i64 {
+fn snap(v: f32) -> i32 {
     if v >= 0.0 {
-        (v + 0.5) as i64
+        (v + 0.5) as i32
     } else {
-        (v - 0.5) as i64
+        (v - 0.5) as i32
     }
 }
 
-/// Flat shading: the equation once per triangle, with the face normal, at the centroid.
-fn flat_shade(
+/// Flat shading: the centroid and the face normal of the eye-space triangle `corners`, where
+/// the equation is evaluated once per triangle.
+fn flat_geometry(
     ctx: &FrameContext,
     vertices: &VertexStream,
-    indices: [u32; 3],
-    object: ObjectInfo,
+    corners: [usize; 3],
+    mirrored: bool,
     back_facing: bool,
-) -> Sample {
-    let p = indices.map(|i| vertices.eye_position[i as usize]);
+) -> (Vec3, Vec3) {
+    let p = corners.map(|i| vertices.eye_position[i]);
     // (B - A) x (C - A) of the eye-space corners is the inverse-transpose normal up to the sign
     // of the model-view determinant.
     let mut n = face_normal(p);
-    if object.mirrored {
+    if mirrored {
         n = -n;
     }
     if back_facing && ctx.settings.two_sided {
         n = -n;
     }
-    let centroid = (p[0] + p[1] + p[2]) / 3.0;
-    illuminate_sample(
-        centroid,
-        n,
-        &ctx.materials[object.material as usize],
-        ctx.ambient,
-        &ctx.lights,
-        &ctx.model,
-        ctx.chosen_light,
-    )
+    ((p[0] + p[1] + p[2]) / 3.0, n)
 }
 
 /// Appends `(tile, local)` for every tile the triangle may cover.
+#[inline(always)]
 fn bin_triangle(tri: &TriSetup, viewport: &Viewport, local: u16, pairs: &mut Vec<(u32, u16)>) {
-    let [x0, y0, x1, y1] = tri.bbox;
+    let [x0, y0, x1, y1] = tri.bbox();
     let (tx0, tx1) = (x0 as u32 / TILE, x1 as u32 / TILE);
     let (ty0, ty1) = (y0 as u32 / TILE, y1 as u32 / TILE);
+    if tx0 == tx1 && ty0 == ty1 {
+        pairs.push((ty0 * viewport.tiles_x + tx0, local));
+        return;
+    }
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
-            if tx0 != tx1 || ty0 != ty1 {
-                // Reject the tile if one edge is negative at all four corner pixel centres
-                // (an edge function is affine, so its maximum over the tile is at a corner).
-                let (px0, py0) = ((tx * TILE) as i32, (ty * TILE) as i32);
-                let px1 = (px0 + TILE as i32 - 1).min(viewport.width as i32 - 1);
-                let py1 = (py0 + TILE as i32 - 1).min(viewport.height as i32 - 1);
-                let outside = tri.edges.iter().any(|e| {
-                    let x = if e.a > 0 { px1 } else { px0 };
-                    let y = if e.b > 0 { py1 } else { py0 };
-                    e.at_pixel(x, y) + e.bias < 0
-                });
-                if outside {
-                    continue;
-                }
+            // Reject the tile if one edge is negative at all four corner pixel centres (an
+            // edge function is affine, so its maximum over the tile is at a corner).
+            let (px0, py0) = ((tx * TILE) as i32, (ty * TILE) as i32);
+            let px1 = (px0 + TILE as i32 - 1).min(viewport.width as i32 - 1);
+            let py1 = (py0 + TILE as i32 - 1).min(viewport.height as i32 - 1);
+            let outside = tri.edges.iter().enumerate().any(|(i, e)| {
+                let x = if e.a > 0 { px1 } else { px0 };
+                let y = if e.b > 0 { py1 } else { py0 };
+                e.at_pixel(x, y) + tri.bias(i) < 0
+            });
+            if !outside {
+                pairs.push((ty * viewport.tiles_x + tx, local));
             }
-            pairs.push((ty * viewport.tiles_x + tx, local));
         }
     }
 }
@@ -440,14 +556,10 @@ mod tests {
     #[test]
     fn top_left_rule_classifies_edges() {
         // Positive area in y-down space: (0,0) -> (1,0) -> (0,1), a top edge and a left edge.
-        let top = Edge::new([0, 0], [256, 0]);
-        assert_eq!(top.bias, 0);
-        let left = Edge::new([0, 256], [0, 0]);
-        assert_eq!(left.bias, 0);
-        let diagonal = Edge::new([256, 0], [0, 256]);
-        assert_eq!(diagonal.bias, -1);
-        let bottom = Edge::new([256, 256], [0, 256]);
-        assert_eq!(bottom.bias, -1);
+        assert!(Edge::is_top_left([0, 0], [256, 0]), "top");
+        assert!(Edge::is_top_left([0, 256], [0, 0]), "left");
+        assert!(!Edge::is_top_left([256, 0], [0, 256]), "diagonal");
+        assert!(!Edge::is_top_left([256, 256], [0, 256]), "bottom");
     }
 
     #[test]
@@ -460,6 +572,17 @@ mod tests {
             assert_eq!(e.at_pixel(x, y), -f.at_pixel(x, y));
         }
         // Exactly one of the two owns a point on the edge.
-        assert_ne!(e.bias, f.bias);
+        assert_ne!(Edge::is_top_left(p, q), Edge::is_top_left(q, p));
+    }
+
+    #[test]
+    fn bounding_box_shifts_match_floor_and_ceiling_division() {
+        for v in -1000i32..1000 {
+            let f = (v - HALF as i32 + ONE as i32 - 1) >> SUBPIXEL_BITS;
+            let l = (v - HALF as i32) >> SUBPIXEL_BITS;
+            let exact = (v as f64 - HALF as f64) / ONE as f64;
+            assert_eq!(f, exact.ceil() as i32, "first pixel for {v}");
+            assert_eq!(l, exact.floor() as i32, "last pixel for {v}");
+        }
     }
 }

@@ -14,12 +14,13 @@
 //!
 //! The displayed value is clamped and encoded by `output`.
 
+use super::batch::{material_gather, material_splat};
 use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
-use super::vertex::{ObjectInfo, TriangleStream, VertexStream};
+use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
 use crate::lanes::{F32x8, Lanes, Real, V3};
-use crate::lighting::{LaneMaterial, illuminate_lanes};
+use crate::lighting::illuminate_lanes;
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
 use glam::Vec3;
@@ -28,16 +29,65 @@ use glam::Vec3;
 pub(crate) struct ShadeInputs<'a> {
     pub ctx: &'a FrameContext,
     pub vertices: &'a VertexStream,
-    pub triangles: &'a TriangleStream,
-    pub objects: &'a [ObjectInfo],
+    pub triangles: Triangles<'a>,
     pub chunks: &'a [Chunk],
 }
 
-/// Weights of the original triangle's vertices at the centre of pixel `(x, y)`.
-#[inline]
-pub(crate) fn weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation) -> Vec3 {
-    let b = clipped_weights(tri, x, y, interpolation);
-    b.x * tri.bary[0] + b.y * tri.bary[1] + b.z * tri.bary[2]
+impl<'a> ShadeInputs<'a> {
+    /// The chunk and the set-up triangle of visibility-buffer id `id`.
+    #[inline]
+    pub(crate) fn lookup(&self, id: u32) -> (&'a Chunk, &'a TriSetup) {
+        let chunk = &self.chunks[(id >> 16) as usize];
+        (chunk, &chunk.tris[(id & 0xffff) as usize])
+    }
+}
+
+/// Where a set-up triangle's corner values come from: vertex-stream indices and, for a
+/// clipped triangle, the weights of those vertices at each of its corners.
+#[derive(Clone, Copy)]
+struct Corners<'a> {
+    vertices: [usize; 3],
+    bary: Option<&'a [Vec3; 3]>,
+}
+
+impl<'a> Corners<'a> {
+    #[inline]
+    fn of(inputs: &ShadeInputs, chunk: &'a Chunk, tri: &TriSetup) -> Self {
+        let v = inputs.triangles.corners(tri.object, tri.local);
+        match chunk.bary(tri) {
+            Some(bary) => Corners {
+                vertices: v,
+                bary: Some(bary),
+            },
+            None if tri.swapped() => Corners {
+                vertices: [v[0], v[2], v[1]],
+                bary: None,
+            },
+            None => Corners {
+                vertices: v,
+                bary: None,
+            },
+        }
+    }
+
+    /// A per-vertex attribute at the set-up triangle's three corners.
+    #[inline]
+    fn values(&self, attribute: &[Vec3]) -> [Vec3; 3] {
+        let v = self.vertices.map(|i| attribute[i]);
+        match self.bary {
+            None => v,
+            Some(bary) => bary.map(|b| b.x * v[0] + b.y * v[1] + b.z * v[2]),
+        }
+    }
+
+    /// The weights of `self.vertices` at a point with corner weights `w`.
+    #[inline]
+    fn weights(&self, w: Vec3) -> Vec3 {
+        match self.bary {
+            None => w,
+            Some(b) => w.x * b[0] + w.y * b[1] + w.z * b[2],
+        }
+    }
 }
 
 /// Weights of the (clipped) triangle's own three vertices at the centre of pixel `(x, y)`.
@@ -72,10 +122,11 @@ pub(crate) struct WeightPlanes {
 
 impl WeightPlanes {
     pub(crate) fn new(tri: &TriSetup, interpolation: Interpolation) -> Self {
-        let origin = [tri.bbox[0], tri.bbox[1]];
+        let [x0, y0, ..] = tri.bbox();
+        let origin = [x0, y0];
         let scale = tri.inv_area2 as f64;
         let at = |e: &super::setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
-        let step = |d: i64| (d as f64 * super::setup::ONE as f64 * scale) as f32;
+        let step = |d: i32| (d as f64 * super::setup::ONE as f64 * scale) as f32;
         let [e0, e1, e2] = &tri.edges;
         WeightPlanes {
             origin,
@@ -113,24 +164,23 @@ pub(crate) struct TriGeometry {
 }
 
 impl TriGeometry {
-    pub(crate) fn new(inputs: &ShadeInputs, tri: &TriSetup) -> Self {
+    pub(crate) fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         let ctx = inputs.ctx;
-        let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
+        let corners = Corners::of(inputs, chunk, tri);
         let v = inputs.vertices;
-        let (p0, p1, p2) = (v.eye_position[i0], v.eye_position[i1], v.eye_position[i2]);
         let mut n = if ctx.settings.shading == Shading::Flat {
-            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
-            let f = crate::normals::face_normal([p0, p1, p2]);
+            let original = inputs.triangles.corners(tri.object, tri.local);
+            let f = crate::normals::face_normal(original.map(|i| v.eye_position[i]));
+            let object = inputs.triangles.objects[tri.object as usize];
             [if object.mirrored { -f } else { f }; 3]
         } else {
-            let (n0, n1, n2) = (v.eye_normal[i0], v.eye_normal[i1], v.eye_normal[i2]);
-            tri.bary.map(|b| b.x * n0 + b.y * n1 + b.z * n2)
+            corners.values(&v.eye_normal)
         };
-        if tri.back_facing && ctx.settings.two_sided {
+        if tri.back_facing() && ctx.settings.two_sided {
             n = n.map(|n| -n);
         }
         TriGeometry {
-            p: tri.bary.map(|b| b.x * p0 + b.y * p1 + b.z * p2),
+            p: corners.values(&v.eye_position),
             n,
             weights: WeightPlanes::new(tri, ctx.settings.interpolation),
         }
@@ -177,18 +227,10 @@ struct TriColors {
 }
 
 impl TriColors {
-    fn new(inputs: &ShadeInputs, tri: &TriSetup) -> Self {
-        let ctx = inputs.ctx;
-        let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
-        let colors = if tri.back_facing && ctx.settings.two_sided {
-            &inputs.vertices.color_back
-        } else {
-            &inputs.vertices.color_front
-        };
-        let (c0, c1, c2) = (colors[i0], colors[i1], colors[i2]);
+    fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         TriColors {
-            c: tri.bary.map(|b| b.x * c0 + b.y * c1 + b.z * c2),
-            weights: WeightPlanes::new(tri, ctx.settings.interpolation),
+            c: Corners::of(inputs, chunk, tri).values(gouraud_colors(inputs, tri)),
+            weights: WeightPlanes::new(tri, inputs.ctx.settings.interpolation),
         }
     }
 
@@ -199,31 +241,43 @@ impl TriColors {
     }
 }
 
-/// The eye-space position and shading normal at pixel `(x, y)` of `tri`.
-pub(crate) fn geometry(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> (Vec3, Vec3) {
-    TriGeometry::new(inputs, tri).at(x, y)
+/// Gouraud: the vertex colours lit for the side of the surface `tri` shows.
+#[inline]
+fn gouraud_colors<'a>(inputs: &ShadeInputs<'a>, tri: &TriSetup) -> &'a [Vec3] {
+    if tri.back_facing() && inputs.ctx.settings.two_sided {
+        &inputs.vertices.color_back
+    } else {
+        &inputs.vertices.color_front
+    }
 }
 
-/// The unclamped intensity of pixel `(x, y)`, which triangle `tri` covers.
+/// The eye-space position and shading normal at pixel `(x, y)` of `tri`.
+pub(crate) fn geometry(
+    inputs: &ShadeInputs,
+    chunk: &Chunk,
+    tri: &TriSetup,
+    x: i32,
+    y: i32,
+) -> (Vec3, Vec3) {
+    TriGeometry::new(inputs, chunk, tri).at(x, y)
+}
+
+/// The unclamped intensity of pixel `(x, y)`, which visibility-buffer id `id` covers.
 #[inline]
-pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) -> Vec3 {
+pub(crate) fn shade_pixel(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Vec3 {
     let ctx = inputs.ctx;
-    if ctx.settings.shading == Shading::Flat {
-        return tri.flat_color;
-    }
+    let (chunk, tri) = inputs.lookup(id);
     match ctx.settings.shading {
+        Shading::Flat => chunk.flat_colors[(id & 0xffff) as usize],
         Shading::Gouraud => {
-            let w = weights(tri, x, y, ctx.settings.interpolation);
-            let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
-            let colors = if tri.back_facing && ctx.settings.two_sided {
-                &inputs.vertices.color_back
-            } else {
-                &inputs.vertices.color_front
-            };
+            let corners = Corners::of(inputs, chunk, tri);
+            let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
+            let colors = gouraud_colors(inputs, tri);
+            let [i0, i1, i2] = corners.vertices;
             w.x * colors[i0] + w.y * colors[i1] + w.z * colors[i2]
         }
-        _ => {
-            let (p, n) = geometry(inputs, tri, x, y);
+        Shading::Phong => {
+            let (p, n) = geometry(inputs, chunk, tri, x, y);
             illuminate(
                 p,
                 n,
@@ -239,39 +293,33 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, tri: &TriSetup, x: i32, y: i32) 
 /// The index of `tri`'s material in `FrameContext::materials`.
 #[inline]
 fn material_of(inputs: &ShadeInputs, tri: &TriSetup) -> u32 {
-    inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize].material
+    inputs.triangles.objects[tri.object as usize].material
 }
 
-/// The equation's terms at pixel `(x, y)` of triangle `local` of `chunk`, interpolated as the
+/// The equation's terms at pixel `(x, y)` of visibility-buffer id `id`, interpolated as the
 /// shading mode interpolates colour (for term images).
-pub(crate) fn shade_sample(
-    inputs: &ShadeInputs,
-    chunk: &Chunk,
-    local: usize,
-    x: i32,
-    y: i32,
-) -> Sample {
+pub(crate) fn shade_sample(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Sample {
     let ctx = inputs.ctx;
-    let tri = &chunk.tris[local];
+    let (chunk, tri) = inputs.lookup(id);
     match ctx.settings.shading {
-        Shading::Flat => chunk.flat_samples[local],
+        Shading::Flat => chunk.flat_samples[(id & 0xffff) as usize],
         Shading::Gouraud => {
-            let w = weights(tri, x, y, ctx.settings.interpolation);
-            let [i0, i1, i2] = inputs.triangles.indices[tri.triangle as usize].map(|i| i as usize);
-            let s = if tri.back_facing && ctx.settings.two_sided {
+            let corners = Corners::of(inputs, chunk, tri);
+            let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
+            let s = if tri.back_facing() && ctx.settings.two_sided {
                 &inputs.vertices.sample_back
             } else {
                 &inputs.vertices.sample_front
             };
+            let [i0, i1, i2] = corners.vertices;
             Sample::blend(w, &s[i0], &s[i1], &s[i2])
         }
         Shading::Phong => {
-            let (p, n) = geometry(inputs, tri, x, y);
-            let object = inputs.objects[inputs.triangles.object[tri.triangle as usize] as usize];
+            let (p, n) = geometry(inputs, chunk, tri, x, y);
             illuminate_sample(
                 p,
                 n,
-                &ctx.materials[object.material as usize],
+                &ctx.materials[material_of(inputs, tri) as usize],
                 ctx.ambient,
                 &ctx.lights,
                 &ctx.model,
@@ -311,20 +359,18 @@ pub(crate) fn shade_tile(
                 sample: Sample::default(),
             };
             if id != NO_TRIANGLE {
-                let chunk = &inputs.chunks[(id >> 16) as usize];
-                let local = (id & 0xffff) as usize;
-                let tri = &chunk.tris[local];
                 if inputs.ctx.terms {
                     // One evaluation gives both the terms and the colour.
-                    px.sample = shade_sample(inputs, chunk, local, x, y);
+                    px.sample = shade_sample(inputs, id, x, y);
                     px.linear = px.sample.terms.total();
                 } else {
-                    px.linear = shade_pixel(inputs, tri, x, y);
+                    px.linear = shade_pixel(inputs, id, x, y);
                 }
                 px.bytes = super::output::encode(px.linear, encoding);
                 px.depth = buf.depth[i];
                 if outputs.position || outputs.normal {
-                    (px.position, px.normal) = geometry(inputs, tri, x, y);
+                    let (chunk, tri) = inputs.lookup(id);
+                    (px.position, px.normal) = geometry(inputs, chunk, tri, x, y);
                 }
             }
             // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y`
@@ -377,16 +423,17 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             let x = rect[0] + k as i32;
             let bytes = if flat {
                 if id != last.0 {
-                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                    last = (id, super::output::encode(tri.flat_color, encoding));
+                    let color =
+                        inputs.chunks[(id >> 16) as usize].flat_colors[(id & 0xffff) as usize];
+                    last = (id, super::output::encode(color, encoding));
                 }
                 last.1
             } else {
                 let colors = match gouraud {
                     Some(c) if c.0 == id => c.1,
                     _ => {
-                        let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                        gouraud.insert((id, TriColors::new(inputs, tri))).1
+                        let (chunk, tri) = inputs.lookup(id);
+                        gouraud.insert((id, TriColors::new(inputs, chunk, tri))).1
                     }
                 };
                 super::output::encode(colors.at(x, y), encoding)
@@ -427,8 +474,7 @@ fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, tar
             let bytes = if id == NO_TRIANGLE {
                 background
             } else {
-                let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                super::output::encode(shade_pixel(inputs, tri, rect[0] + k as i32, y), encoding)
+                super::output::encode(shade_pixel(inputs, id, rect[0] + k as i32, y), encoding)
             };
             out.copy_from_slice(&bytes);
         }
@@ -533,8 +579,9 @@ fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer
             let (_, g, material) = match cached {
                 Some(c) if c.0 == id => c,
                 _ => {
-                    let tri = &inputs.chunks[(id >> 16) as usize].tris[(id & 0xffff) as usize];
-                    *cached.insert((id, TriGeometry::new(inputs, tri), material_of(inputs, tri)))
+                    let (chunk, tri) = inputs.lookup(id);
+                    let g = TriGeometry::new(inputs, chunk, tri);
+                    *cached.insert((id, g, material_of(inputs, tri)))
                 }
             };
             let dy = (y - g.weights.origin[1]) as f32;
@@ -599,9 +646,9 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         };
         let mats = &gb.material[base..base + N];
         let m = if mats.iter().all(|&m| m == mats[0]) {
-            lane_material_splat(&ctx.materials[mats[0] as usize])
+            material_splat(&ctx.materials[mats[0] as usize])
         } else {
-            lane_material_gather(ctx, mats)
+            material_gather(ctx, mats)
         };
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
@@ -632,45 +679,6 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
 
 /// The widest group [`light_groups`] takes.
 const GROUP: usize = 16;
-
-#[inline(always)]
-fn lane_material_splat<const N: usize>(m: &crate::scene::Material) -> LaneMaterial<Lanes<N>> {
-    LaneMaterial {
-        ambient_color: V3::splat(m.ambient_color),
-        diffuse_color: V3::splat(m.diffuse_color),
-        specular_color: V3::splat(m.specular_color),
-        emission: V3::splat(m.emission),
-        ka: Lanes::<N>::splat(m.ka),
-        kd: Lanes::<N>::splat(m.kd),
-        ks: Lanes::<N>::splat(m.ks),
-        shininess: Lanes::<N>::splat(m.shininess),
-    }
-}
-
-#[inline(always)]
-fn lane_material_gather<const N: usize>(
-    ctx: &FrameContext,
-    mats: &[u32],
-) -> LaneMaterial<Lanes<N>> {
-    let each = |f: &dyn Fn(&crate::scene::Material) -> f32| {
-        Lanes::<N>(std::array::from_fn(|i| f(&ctx.materials[mats[i] as usize])))
-    };
-    let v3 = |f: &dyn Fn(&crate::scene::Material) -> Vec3| V3 {
-        x: each(&|m| f(m).x),
-        y: each(&|m| f(m).y),
-        z: each(&|m| f(m).z),
-    };
-    LaneMaterial {
-        ambient_color: v3(&|m| m.ambient_color),
-        diffuse_color: v3(&|m| m.diffuse_color),
-        specular_color: v3(&|m| m.specular_color),
-        emission: v3(&|m| m.emission),
-        ka: each(&|m| m.ka),
-        kd: each(&|m| m.kd),
-        ks: each(&|m| m.ks),
-        shininess: each(&|m| m.shininess),
-    }
-}
 
 /// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`].
 pub(crate) struct GBuffer {

@@ -5,11 +5,13 @@
 //! positions and normals are also kept in eye space; normals go through the inverse transpose
 //! of the model-view matrix so that they stay perpendicular to non-uniformly scaled surfaces.
 //!
-//! All objects are concatenated into one vertex stream and one triangle stream, so later stages
-//! see a single flat array of triangles in submission order.
+//! All objects' vertices are concatenated into one vertex stream. Their triangles stay in the
+//! scene's meshes: [`ObjectInfo`] records where each object's vertices and triangles start, so
+//! later stages see one flat sequence of triangles in submission order without a copy.
 
 use super::FrameContext;
-use crate::lighting::{Sample, illuminate, illuminate_sample};
+use super::batch;
+use crate::lighting::{Sample, illuminate_sample};
 use crate::scene::{Scene, Shading};
 use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
@@ -29,7 +31,8 @@ pub(crate) struct VertexStream {
     pub screen: Vec<super::setup::ScreenVertex>,
     /// Eye-space positions.
     pub eye_position: Vec<Vec3>,
-    /// Eye-space unit normals (zero where the mesh has a zero normal).
+    /// Eye-space unit normals (zero where the mesh has a zero normal); empty for flat shading,
+    /// which uses face normals.
     pub eye_normal: Vec<Vec3>,
     /// Gouraud: the unclamped intensity with `N` (front faces).
     pub color_front: Vec<Vec3>,
@@ -38,15 +41,6 @@ pub(crate) struct VertexStream {
     /// Gouraud with term images: the terms with `N`, then (two-sided) with `-N`.
     pub sample_front: Vec<Sample>,
     pub sample_back: Vec<Sample>,
-}
-
-/// Every object's triangles with global vertex indices, in submission order.
-#[derive(Debug, Default)]
-pub(crate) struct TriangleStream {
-    /// Global vertex indices.
-    pub indices: Vec<[u32; 3]>,
-    /// The object each triangle belongs to.
-    pub object: Vec<u32>,
 }
 
 /// Per-object values the later stages need.
@@ -58,6 +52,36 @@ pub(crate) struct ObjectInfo {
     /// then reversed, and front and back are swapped back so that mirrored objects are not
     /// drawn inside out (as three.js does).
     pub mirrored: bool,
+    /// Where the object's vertices start in the vertex stream.
+    pub vertex_base: u32,
+    /// Where the object's triangles start in the frame's sequence of triangles.
+    pub triangle_base: u32,
+}
+
+/// The frame's triangles: every object's, in submission order, with global vertex indices.
+#[derive(Clone, Copy)]
+pub(crate) struct Triangles<'a> {
+    pub scene: &'a Scene,
+    pub objects: &'a [ObjectInfo],
+}
+
+impl Triangles<'_> {
+    /// How many triangles the frame has.
+    pub fn len(&self) -> usize {
+        self.scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.triangles().len())
+            .sum()
+    }
+
+    /// The vertex-stream indices of triangle `local` of object `object`.
+    #[inline]
+    pub fn corners(&self, object: u32, local: u32) -> [usize; 3] {
+        let base = self.objects[object as usize].vertex_base as usize;
+        self.scene.objects[object as usize].mesh.triangles()[local as usize]
+            .map(|i| base + i as usize)
+    }
 }
 
 /// Runs the vertex stage for the whole scene, reusing the buffers' memory.
@@ -66,42 +90,34 @@ pub(crate) fn run(
     ctx: &FrameContext,
     viewport: &super::setup::Viewport,
     vertices: &mut VertexStream,
-    triangles: &mut TriangleStream,
     objects: &mut Vec<ObjectInfo>,
 ) {
     let n_vertices: usize = scene.objects.iter().map(|o| o.mesh.positions().len()).sum();
-    let n_triangles: usize = scene.objects.iter().map(|o| o.mesh.triangles().len()).sum();
     let gouraud = ctx.settings.shading == Shading::Gouraud;
     let two_sided_gouraud = gouraud && ctx.settings.two_sided;
+    let with_normals = ctx.settings.shading != Shading::Flat;
 
-    resize_zeroed(&mut vertices.clip, n_vertices);
-    resize_zeroed(&mut vertices.outcode, n_vertices);
-    resize_zeroed(&mut vertices.screen, n_vertices);
-    resize_zeroed(&mut vertices.eye_position, n_vertices);
-    resize_zeroed(&mut vertices.eye_normal, n_vertices);
-    vertices.color_front.clear();
-    vertices.color_back.clear();
-    vertices.sample_front.clear();
-    vertices.sample_back.clear();
-    if gouraud && ctx.terms {
-        vertices.sample_front.resize(n_vertices, Sample::default());
-    }
-    if two_sided_gouraud && ctx.terms {
-        vertices.sample_back.resize(n_vertices, Sample::default());
-    }
-    if gouraud {
-        vertices.color_front.resize(n_vertices, Vec3::ZERO);
-    }
-    if two_sided_gouraud {
-        vertices.color_back.resize(n_vertices, Vec3::ZERO);
-    }
-    triangles.indices.clear();
-    triangles.indices.reserve(n_triangles);
-    triangles.object.clear();
-    triangles.object.reserve(n_triangles);
+    // Every entry is overwritten below, so the buffers are only resized, never cleared.
+    vertices.clip.resize(n_vertices, Vec4::ZERO);
+    vertices.outcode.resize(n_vertices, 0);
+    vertices.screen.resize(n_vertices, Default::default());
+    vertices.eye_position.resize(n_vertices, Vec3::ZERO);
+    vertices
+        .eye_normal
+        .resize(if with_normals { n_vertices } else { 0 }, Vec3::ZERO);
+    let sized =
+        |v: &mut Vec<_>, wanted: bool| v.resize(if wanted { n_vertices } else { 0 }, Vec3::ZERO);
+    sized(&mut vertices.color_front, gouraud);
+    sized(&mut vertices.color_back, two_sided_gouraud);
+    let samples = |v: &mut Vec<Sample>, wanted: bool| {
+        v.resize(if wanted { n_vertices } else { 0 }, Sample::default())
+    };
+    samples(&mut vertices.sample_front, gouraud && ctx.terms);
+    samples(&mut vertices.sample_back, two_sided_gouraud && ctx.terms);
     objects.clear();
 
     let mut base = 0usize;
+    let mut triangle_base = 0usize;
     for (object_index, object) in scene.objects.iter().enumerate() {
         let mesh = &object.mesh;
         let n = mesh.positions().len();
@@ -113,6 +129,8 @@ pub(crate) fn run(
         objects.push(ObjectInfo {
             material: object_index as u32,
             mirrored,
+            vertex_base: base as u32,
+            triangle_base: triangle_base as u32,
         });
         let material = &ctx.materials[object_index];
 
@@ -124,47 +142,60 @@ pub(crate) fn run(
             .zip(vertices.outcode[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.screen[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_position[range.clone()].par_chunks_mut(VERTEX_CHUNK))
-            .zip(vertices.eye_normal[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .enumerate()
-            .for_each(|(chunk, ((((clip, code), screen), eye_p), eye_n))| {
+            .for_each(|(chunk, (((clip, code), screen), eye_p))| {
                 let start = chunk * VERTEX_CHUNK;
+                let positions = &positions[start..start + clip.len()];
                 for k in 0..clip.len() {
-                    let p = positions[start + k];
-                    clip[k] = clip_from_model * p.extend(1.0);
+                    let p = positions[k];
+                    let c = clip_from_model * p.extend(1.0);
+                    clip[k] = c;
                     // Once per vertex rather than once per triangle corner.
-                    code[k] = super::clip::outcode(clip[k], viewport.guard);
+                    code[k] = super::clip::outcode(c, viewport.guard);
                     if code[k] == 0 {
-                        screen[k] = super::setup::project(clip[k], viewport).unwrap_or_default();
+                        screen[k] = super::setup::project(c, viewport).unwrap_or_default();
                     }
                     eye_p[k] = eye_from_model.transform_point3(p);
-                    eye_n[k] = match normals.get(start + k) {
-                        Some(&nrm) => (normal_from_model * nrm).normalize_or_zero(),
-                        None => Vec3::ZERO,
-                    };
                 }
             });
+        if with_normals {
+            vertices.eye_normal[range.clone()]
+                .par_chunks_mut(VERTEX_CHUNK)
+                .enumerate()
+                .for_each(|(chunk, eye_n)| {
+                    let start = chunk * VERTEX_CHUNK;
+                    for (k, out) in eye_n.iter_mut().enumerate() {
+                        *out = match normals.get(start + k) {
+                            Some(&nrm) => (normal_from_model * nrm).normalize_or_zero(),
+                            None => Vec3::ZERO,
+                        };
+                    }
+                });
+        }
 
         if gouraud {
             let eye_p = &vertices.eye_position[range.clone()];
             let eye_n = &vertices.eye_normal[range.clone()];
-            let light = |k: usize, sign: f32| {
-                illuminate(
-                    eye_p[k],
-                    sign * eye_n[k],
-                    material,
-                    ctx.ambient,
-                    &ctx.lights,
-                    &ctx.model,
-                )
+            let light_all = |out: &mut [Vec3], sign: f32| {
+                out.par_chunks_mut(VERTEX_CHUNK)
+                    .enumerate()
+                    .for_each(|(chunk, out)| {
+                        let start = chunk * VERTEX_CHUNK;
+                        let end = start + out.len();
+                        batch::illuminate_points(
+                            ctx,
+                            batch::Materials::One(material),
+                            &eye_p[start..end],
+                            &eye_n[start..end],
+                            sign,
+                            out,
+                        );
+                    });
             };
-            vertices.color_front[range.clone()]
-                .par_chunks_mut(VERTEX_CHUNK)
-                .enumerate()
-                .for_each(|(chunk, out)| {
-                    for (k, c) in out.iter_mut().enumerate() {
-                        *c = light(chunk * VERTEX_CHUNK + k, 1.0);
-                    }
-                });
+            light_all(&mut vertices.color_front[range.clone()], 1.0);
+            if two_sided_gouraud {
+                light_all(&mut vertices.color_back[range.clone()], -1.0);
+            }
             if ctx.terms {
                 let sample = |k: usize, sign: f32| {
                     illuminate_sample(
@@ -186,32 +217,8 @@ pub(crate) fn run(
                     }
                 }
             }
-            if two_sided_gouraud {
-                vertices.color_back[range.clone()]
-                    .par_chunks_mut(VERTEX_CHUNK)
-                    .enumerate()
-                    .for_each(|(chunk, out)| {
-                        for (k, c) in out.iter_mut().enumerate() {
-                            *c = light(chunk * VERTEX_CHUNK + k, -1.0);
-                        }
-                    });
-            }
         }
-
-        let offset = base as u32;
-        triangles
-            .indices
-            .extend(mesh.triangles().iter().map(|t| t.map(|i| i + offset)));
-        triangles.object.extend(std::iter::repeat_n(
-            object_index as u32,
-            mesh.triangles().len(),
-        ));
         base += n;
+        triangle_base += mesh.triangles().len();
     }
-}
-
-/// Resizes a buffer to `n` zeroed elements, keeping its allocation.
-fn resize_zeroed<T: Copy + Default>(buf: &mut Vec<T>, n: usize) {
-    buf.clear();
-    buf.resize(n, T::default());
 }
