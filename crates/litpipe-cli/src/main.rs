@@ -296,6 +296,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let scene = load(Some(&scene), &overrides)?;
             let r = renderer(&overrides)?;
             let mut times = Vec::with_capacity(frames as usize);
+            let mut stages: [Vec<f64>; 3] = Default::default();
             // One frame reused throughout, as an application rendering frame after frame would.
             let mut frame = litpipe::Frame::default();
             for k in 0..warmup + frames {
@@ -305,14 +306,22 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 let ms = start.elapsed().as_secs_f64() * 1e3;
                 if k >= warmup {
                     times.push(ms);
+                    let t = r.last_stage_times();
+                    for (list, d) in stages.iter_mut().zip([t.vertex, t.setup, t.tiles]) {
+                        list.push(d.as_secs_f64() * 1e3);
+                    }
                 }
             }
-            times.sort_by(f64::total_cmp);
-            let median = if times.len() % 2 == 1 {
-                times[times.len() / 2]
-            } else {
-                0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+            let median = |times: &mut Vec<f64>| {
+                times.sort_by(f64::total_cmp);
+                if times.len() % 2 == 1 {
+                    times[times.len() / 2]
+                } else {
+                    0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+                }
             };
+            let [vertex, setup, tiles] = stages.each_mut().map(median);
+            let median = median(&mut times);
             let json = serde_json::json!({
                 "frames": frames,
                 "warmup": warmup,
@@ -320,6 +329,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "ms_min": times[0],
                 "ms_max": times[times.len() - 1],
                 "ms_mean": times.iter().sum::<f64>() / times.len() as f64,
+                "stage_ms_median": {"vertex": vertex, "setup": setup, "tiles": tiles},
                 "triangles": frame.stats.triangles,
                 "triangles_rasterized": frame.stats.triangles_rasterized,
                 "pixels": scene.render.width as u64 * scene.render.height as u64,

@@ -283,24 +283,25 @@ impl<const N: usize> V3<Lanes<N>> {
 /// built from operations every SIMD level has (no libm call, no table), so eight lanes compile
 /// to straight vector code. Relative error below 1e-5 for the exponents materials use.
 /// `0^0 = 1`, `0^e = 0`; `x^e` underflows to 0 below `2^-126`.
+///
+/// Every special case is a select after the arithmetic rather than a branch around it, so that
+/// a loop over lanes vectorises.
 #[inline(always)]
 pub fn pow(x: f32, e: f32) -> f32 {
-    if x <= 0.0 {
-        return if e == 0.0 { 1.0 } else { 0.0 };
-    }
-    exp2(e * log2(x))
+    let r = exp2(e * log2(x));
+    let at_zero = if e == 0.0 { 1.0 } else { 0.0 };
+    if x > 0.0 { r } else { at_zero }
 }
 
-/// `log2 x` for positive, normal `x`.
+/// `log2 x` for positive, normal `x` (finite garbage otherwise).
 #[inline(always)]
 fn log2(x: f32) -> f32 {
     let bits = x.to_bits();
-    let mut exponent = ((bits >> 23) & 0xff) as i32 - 127;
-    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000); // in [1, 2)
-    if m > std::f32::consts::SQRT_2 {
-        m *= 0.5;
-        exponent += 1;
-    }
+    let exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000); // in [1, 2)
+    let big = m > std::f32::consts::SQRT_2;
+    let m = if big { m * 0.5 } else { m };
+    let exponent = exponent + i32::from(big);
     // log(m) = 2 atanh(t) with t = (m - 1) / (m + 1), |t| <= 0.1716: five odd terms.
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;
@@ -312,12 +313,15 @@ fn log2(x: f32) -> f32 {
 /// `2^y`, 0 below -126.
 #[inline(always)]
 fn exp2(y: f32) -> f32 {
-    if y < -126.0 {
-        return 0.0;
-    }
-    let y = y.min(127.0);
-    // k = floor(y + 1/2) by truncating a positive number; f in [-1/2, 1/2].
-    let k = (y + 128.5) as i32 - 128;
+    let underflow = y < -126.0;
+    // Clamped so that the conversion below is exact; not `clamp`, which keeps NaN (here NaN
+    // becomes -127).
+    #[allow(clippy::manual_clamp)]
+    let y = y.max(-127.0).min(127.0);
+    // k = floor(y + 1/2) by truncating a positive number; f in [-1/2, 1/2]. Not `as i32`,
+    // whose checks for NaN and overflow keep a loop over lanes from vectorising.
+    // Safety: y + 128.5 lies in [1.5, 255.5] after the clamp, finite and in range of i32.
+    let k = unsafe { (y + 128.5).to_int_unchecked::<i32>() } - 128;
     let f = (y - k as f32) * std::f32::consts::LN_2;
     // e^f by its Taylor series to f^7 (error below 6e-9 for |f| <= ln(2)/2).
     let ef = 1.0
@@ -326,7 +330,8 @@ fn exp2(y: f32) -> f32 {
                 + f * (1.0 / 6.0
                     + f * (1.0 / 24.0
                         + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
-    ef * f32::from_bits(((k + 127) as u32) << 23)
+    let r = ef * f32::from_bits(((k + 127) as u32) << 23);
+    if underflow { 0.0 } else { r }
 }
 
 #[cfg(test)]

@@ -38,7 +38,7 @@ pub mod validate;
 pub use glam;
 pub use mesh::{Mesh, MeshError};
 pub use normals::NormalMode;
-pub use pipeline::{Frame, FrameStats, Outputs, RenderError, Renderer, SimdLevel};
+pub use pipeline::{Frame, FrameStats, Outputs, RenderError, Renderer, SimdLevel, StageTimes};
 pub use scene::{
     Camera, Cull, Encoding, Interpolation, Light, LightKind, Material, Object, Projection,
     RenderSettings, Scene, Shading, SpecularModel, Transform, Viewer,

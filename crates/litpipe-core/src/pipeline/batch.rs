@@ -98,10 +98,14 @@ fn points<const N: usize>(
     for base in (0..out.len()).step_by(N) {
         let len = (out.len() - base).min(N);
         let at = |i: usize| base + i.min(len - 1);
-        let gather = |v: &[Vec3], s: f32| V3 {
-            x: Lanes::<N>(std::array::from_fn(|i| s * v[at(i)].x)),
-            y: Lanes::<N>(std::array::from_fn(|i| s * v[at(i)].y)),
-            z: Lanes::<N>(std::array::from_fn(|i| s * v[at(i)].z)),
+        // Loops rather than `array::from_fn`, which does not inline into the SIMD functions.
+        let gather = |v: &[Vec3], s: f32| {
+            let mut r = V3::<Lanes<N>>::default();
+            for i in 0..N {
+                let q = v[at(i)];
+                (r.x.0[i], r.y.0[i], r.z.0[i]) = (s * q.x, s * q.y, s * q.z);
+            }
+            r
         };
         let gathered;
         let m = match (&one, materials) {

@@ -335,9 +335,56 @@ pub enum RenderError {
     },
 }
 
+/// How long each stage of the last frame took (zero where the platform has no clock, as on
+/// wasm32-unknown-unknown). Stages run one after the other, each on every thread.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StageTimes {
+    /// Stage 1: transforms, and per-vertex lighting for Gouraud shading.
+    pub vertex: std::time::Duration,
+    /// Stages 2-3: clipping, triangle setup and binning (and flat shading's lighting).
+    pub setup: std::time::Duration,
+    /// Stages 4-6: per tile, rasterization, shading and output.
+    pub tiles: std::time::Duration,
+}
+
+impl StageTimes {
+    /// The whole frame.
+    pub fn total(&self) -> std::time::Duration {
+        self.vertex + self.setup + self.tiles
+    }
+}
+
+/// A clock that reads zero where there is none.
+#[derive(Clone, Copy)]
+struct Clock(#[cfg(not(all(target_family = "wasm", target_os = "unknown")))] std::time::Instant);
+
+impl Clock {
+    fn start() -> Self {
+        Clock(
+            #[cfg(not(all(target_family = "wasm", target_os = "unknown")))]
+            std::time::Instant::now(),
+        )
+    }
+
+    /// The time since the last lap (or the start), and restarts.
+    fn lap(&mut self) -> std::time::Duration {
+        #[cfg(not(all(target_family = "wasm", target_os = "unknown")))]
+        {
+            let now = std::time::Instant::now();
+            let d = now - self.0;
+            self.0 = now;
+            d
+        }
+        #[cfg(all(target_family = "wasm", target_os = "unknown"))]
+        std::time::Duration::ZERO
+    }
+}
+
 /// Memory reused from frame to frame.
 #[derive(Default)]
 struct Scratch {
+    /// The last frame's stage times.
+    times: StageTimes,
     vertices: vertex::VertexStream,
     objects: Vec<vertex::ObjectInfo>,
     /// One set of tile buffers per worker thread, indexed by rayon's thread index.
@@ -397,6 +444,11 @@ impl Renderer {
         self.simd
     }
 
+    /// How long each stage of the last frame rendered by this renderer took.
+    pub fn last_stage_times(&self) -> StageTimes {
+        self.scratch.lock().unwrap_or_else(|e| e.into_inner()).times
+    }
+
     /// The number of worker threads.
     pub fn threads(&self) -> usize {
         self.pool.as_ref().map_or(1, |p| p.current_num_threads())
@@ -452,7 +504,9 @@ fn render_frame(
 ) {
     let ctx = FrameContext::new(scene, outputs, simd);
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
+    let mut clock = Clock::start();
     let Scratch {
+        times,
         vertices,
         objects,
         tiles,
@@ -466,6 +520,7 @@ fn render_frame(
     // 1. Vertex stage.
     vertex::run(scene, &ctx, &viewport, vertices, objects);
     let triangles = vertex::Triangles { scene, objects };
+    times.vertex = clock.lap();
 
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
     let n_triangles = triangles.len();
@@ -477,6 +532,8 @@ fn render_frame(
         let end = (start + setup::CHUNK).min(n_triangles);
         setup::setup_chunk(start..end, &ctx, &viewport, vertices, triangles, chunk);
     });
+
+    times.setup = clock.lap();
 
     // 4-6. Per tile: raster, shade, output.
     let n_pixels = (viewport.width * viewport.height) as usize;
@@ -581,6 +638,7 @@ fn render_frame(
         })
         .sum();
     frame.stats.pixels_shaded = shaded;
+    times.tiles = clock.lap();
 }
 
 /// Keeps, resizes or drops an optional plane.

@@ -28,6 +28,25 @@ pub fn byte(v: f32) -> u8 {
     (v * 255.0 + 0.5) as u8
 }
 
+/// [`byte`]`(`[`unit`]`(i))` for every lane at once: the same clamp, scale and truncation, with a
+/// conversion that vectorises (`as u8` checks each lane for NaN and overflow).
+#[inline(always)]
+pub fn bytes_of_lanes<const N: usize>(i: &[f32; N]) -> [u8; N] {
+    let mut scaled = [0.0f32; N];
+    #[allow(clippy::needless_range_loop)] // Indexed so that it vectorises.
+    for k in 0..N {
+        scaled[k] = unit(i[k]) * 255.0 + 0.5;
+    }
+    let mut r = [0u8; N];
+    #[allow(clippy::needless_range_loop)]
+    for k in 0..N {
+        // Safety: `unit` maps every input, NaN included, into [0, 1], so the value is in
+        // [0.5, 255.5]: finite and in range of i32.
+        r[k] = unsafe { scaled[k].to_int_unchecked::<i32>() } as u8;
+    }
+    r
+}
+
 /// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
 #[inline]
 pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
@@ -52,6 +71,32 @@ pub fn encode(c: Vec3, encoding: Encoding) -> [u8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lanes_encode_like_one_channel() {
+        let values = [
+            -1.0,
+            0.0,
+            0.2,
+            0.5,
+            1.0 / 510.0,
+            0.999,
+            1.0,
+            7.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-30,
+            0.25,
+            0.75,
+            3.0 / 510.0,
+            0.123,
+        ];
+        let got = bytes_of_lanes(&values);
+        for (v, b) in values.iter().zip(got) {
+            assert_eq!(b, encode_channel(*v, Encoding::Linear), "{v}");
+        }
+    }
 
     #[test]
     fn linear_encoding_rounds_and_clamps() {

@@ -19,7 +19,7 @@ use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
-use crate::lanes::{F32x8, Lanes, Real, V3};
+use crate::lanes::{Lanes, Real, V3};
 use crate::lighting::illuminate_lanes;
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
@@ -199,10 +199,52 @@ impl TriGeometry {
     /// the same operations in the same order for one lane or eight.
     #[inline(always)]
     pub(crate) fn at_lanes<R: Real>(&self, dx: R, dy: R) -> (V3<R>, V3<R>) {
+        self.splat().at(dx, dy, self.weights.perspective)
+    }
+
+    /// The triangle's constants in every lane.
+    #[inline(always)]
+    fn splat<R: Real>(&self) -> LaneTriangle<R> {
         let w = &self.weights;
-        let l = V3::splat(w.l0) + V3::splat(w.ldx) * dx + V3::splat(w.ldy) * dy;
-        let b = if w.perspective {
-            let q = l * V3::splat(w.inv_w);
+        LaneTriangle {
+            l0: V3::splat(w.l0),
+            ldx: V3::splat(w.ldx),
+            ldy: V3::splat(w.ldy),
+            inv_w: V3::splat(w.inv_w),
+            p: [
+                V3::splat(self.p[0]),
+                V3::splat(self.p[1]),
+                V3::splat(self.p[2]),
+            ],
+            n: [
+                V3::splat(self.n[0]),
+                V3::splat(self.n[1]),
+                V3::splat(self.n[2]),
+            ],
+        }
+    }
+}
+
+/// A triangle's interpolation constants per lane (see [`TriGeometry`]): the weights at its
+/// bounding box's corner, their steps in x and y, `1 / w` at its corners, and the corners'
+/// positions and normals. Each lane may hold a different triangle.
+struct LaneTriangle<R> {
+    l0: V3<R>,
+    ldx: V3<R>,
+    ldy: V3<R>,
+    inv_w: V3<R>,
+    p: [V3<R>; 3],
+    n: [V3<R>; 3],
+}
+
+impl<R: Real> LaneTriangle<R> {
+    /// The eye-space position and unit shading normal at offsets `dx, dy` from the bounding
+    /// box's corner, one pixel per lane; every lane does the same operations as one lane.
+    #[inline(always)]
+    fn at(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
+        let l = self.l0 + self.ldx * dx + self.ldy * dy;
+        let b = if perspective {
+            let q = l * self.inv_w;
             let sum = q.x + q.y + q.z;
             V3 {
                 x: q.x / sum,
@@ -212,10 +254,15 @@ impl TriGeometry {
         } else {
             l
         };
-        let mix =
-            |v: &[Vec3; 3]| V3::splat(v[0]) * b.x + V3::splat(v[1]) * b.y + V3::splat(v[2]) * b.z;
-        (mix(&self.p), mix(&self.n).normalize_or_zero())
+        (mix(&self.p, &b), mix(&self.n, &b).normalize_or_zero())
     }
+}
+
+/// `b.x v0 + b.y v1 + b.z v2`. A function rather than a closure: a closure inside a
+/// `#[target_feature]` function that is not inlined would be compiled without the feature.
+#[inline(always)]
+fn mix<R: Real>(v: &[V3<R>; 3], b: &V3<R>) -> V3<R> {
+    v[0] * b.x + v[1] * b.y + v[2] * b.z
 }
 
 /// Gouraud: the unclamped vertex colours at a set-up triangle's three vertices, with its
@@ -481,17 +528,16 @@ fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, tar
     }
 }
 
-/// Phong shading eight pixels at a time: pass 1 interpolates every visible pixel's eye-space
+/// Phong shading many pixels at a time: pass 1 interpolates every visible pixel's eye-space
 /// position and normal into the tile's G-buffer (structure of arrays), pass 2 evaluates the
-/// equation on groups of eight with [`illuminate_lanes`], pass 3 writes the rows. The result is
-/// bit-identical to the per-pixel path: pass 1 is the same [`geometry`], pass 2 the same
-/// equation with the same operations per lane.
+/// equation on groups of 8 or 16 with [`illuminate_lanes`] and writes each pixel's bytes, pass 3
+/// writes the rows. The result is bit-identical to the per-pixel path: pass 1 is the same
+/// [`LaneTriangle::at`] as [`geometry`], pass 2 the same equation with the same operations per lane.
 fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
     let ctx = inputs.ctx;
     let width = (rect[2] - rect[0] + 1) as usize;
     let gb = &mut buf.gbuffer;
-    // Pass 1: geometry of the visible pixels, in row order, eight at a time along runs of one
-    // triangle.
+    // Pass 1: geometry of the visible pixels.
     let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, gb);
     // Pad the last group with copies of the last pixel.
     if count > 0 {
@@ -499,23 +545,19 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             gb.copy_entry(count - 1, i);
         }
     }
-    // Pass 2: the equation, eight pixels at a time.
+    // Pass 2: the equation, many pixels at a time, into the tile's bytes.
     light_groups_dispatch(ctx.simd, gb, count, ctx);
-    // Pass 3: background runs and shaded pixels into the frame's rows.
+    // Pass 3: background and shaded pixels into the frame's rows.
     let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
-    let mut next = 0;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        for (k, out) in row.chunks_exact_mut(3).enumerate() {
-            if buf.id[start + k] == NO_TRIANGLE {
-                out.copy_from_slice(&background);
-            } else {
-                out.copy_from_slice(&gb.color[next]);
-                next += 1;
-            }
+        let ids = &buf.id[start..start + width];
+        let shaded = &gb.rgb[start..start + width];
+        for ((out, &id), rgb) in row.chunks_exact_mut(3).zip(ids).zip(shaded) {
+            out.copy_from_slice(if id == NO_TRIANGLE { &background } else { rgb });
         }
     }
 }
@@ -539,32 +581,44 @@ fn geometry_dispatch(
             // Safety: as above.
             unsafe { geometry_pass_avx2(inputs, rect, ids, gb) }
         }
-        _ => geometry_pass(inputs, rect, ids, gb),
+        _ => geometry_pass::<8>(inputs, rect, ids, gb),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn geometry_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
-    geometry_pass(inputs, rect, ids, gb)
+    geometry_pass::<8>(inputs, rect, ids, gb)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn geometry_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
-    geometry_pass(inputs, rect, ids, gb)
+    geometry_pass::<16>(inputs, rect, ids, gb)
 }
 
-/// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal and material into the
-/// G-buffer, in row order. Runs of pixels of one triangle go eight at a time; the last group of
-/// a run writes a few lanes past its end, which the next group overwrites (the G-buffer has
-/// room for them).
+/// Runs of at least this many pixels of one triangle are interpolated `N` at a time with the
+/// triangle's constants in every lane; shorter runs (the pixels of small triangles) wait in the
+/// staging area with their triangle's constants copied per pixel, and go `N` at a time with a
+/// different triangle in each lane.
+const DIRECT_RUN: usize = 4;
+
+/// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal, material and place
+/// in the tile into the G-buffer. A group writes up to `N - 1` lanes past its last pixel, which
+/// later pixels overwrite (the G-buffer has room for them).
 #[inline(always)]
-fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
+fn geometry_pass<const N: usize>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    gb: &mut GBuffer,
+) -> usize {
+    let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
     let width = (rect[2] - rect[0] + 1) as usize;
     let mut count = 0;
     let mut cached: Option<(u32, TriGeometry, u32)> = None;
-    let lane_offsets = Lanes::<8>([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
+    gb.stage.len = 0;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         let row = &ids[start..start + width];
@@ -584,17 +638,62 @@ fn geometry_pass(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer
                     *cached.insert((id, g, material_of(inputs, tri)))
                 }
             };
+            let dx0 = (rect[0] + k as i32 - g.weights.origin[0]) as f32;
             let dy = (y - g.weights.origin[1]) as f32;
-            for group in (0..run).step_by(8) {
-                let dx0 = (rect[0] + (k + group) as i32 - g.weights.origin[0]) as f32;
-                let dx = F32x8::splat(dx0) + lane_offsets;
-                let (p, n) = g.at_lanes(dx, F32x8::splat(dy));
-                gb.put_lanes(count + group, &p, &n, material);
+            if run >= DIRECT_RUN {
+                let t = g.splat::<Lanes<N>>();
+                for group in (0..run).step_by(N) {
+                    let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
+                    let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
+                    let pixel = (start + k + group) as u16;
+                    gb.put_lanes(count, &p, &n, material, |lane| pixel + lane as u16);
+                    count += (run - group).min(N);
+                }
+            } else {
+                for j in 0..run {
+                    gb.stage
+                        .push(&g, dx0 + j as f32, dy, material, (start + k + j) as u16);
+                    if gb.stage.len == STAGE {
+                        count = flush_stage::<N>(gb, count, perspective);
+                    }
+                }
             }
-            count += run;
             k += run;
         }
     }
+    flush_stage::<N>(gb, count, perspective)
+}
+
+/// Interpolates the staged pixels into the G-buffer from entry `count` on; returns the new
+/// count.
+#[inline(always)]
+fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: bool) -> usize {
+    let len = gb.stage.len;
+    for base in (0..len).step_by(N) {
+        let f = &gb.stage.fields;
+        let lanes = |i: usize| Lanes::<N>(f[i][base..base + N].try_into().expect("N lanes"));
+        let v3 = |i: usize| V3 {
+            x: lanes(i),
+            y: lanes(i + 1),
+            z: lanes(i + 2),
+        };
+        let t = LaneTriangle {
+            l0: v3(0),
+            ldx: v3(3),
+            ldy: v3(6),
+            inv_w: v3(9),
+            p: [v3(12), v3(15), v3(18)],
+            n: [v3(21), v3(24), v3(27)],
+        };
+        let (p, n) = t.at(lanes(30), lanes(31), perspective);
+        let pixels: [u16; N] = gb.stage.pixel[base..base + N].try_into().expect("N lanes");
+        let materials: [u32; N] = gb.stage.material[base..base + N]
+            .try_into()
+            .expect("N lanes");
+        gb.put_lanes_each(count, &p, &n, &materials, &pixels);
+        count += (len - base).min(N);
+    }
+    gb.stage.len = 0;
     count
 }
 
@@ -652,25 +751,20 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         };
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+        let pixels = &gb.pixel[base..base + N];
         match encoding {
             // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
             crate::scene::Encoding::Linear => {
-                let bytes = |v: Lanes<N>| {
-                    let mut r = [0u8; N];
-                    #[allow(clippy::needless_range_loop)] // Indexed so that it vectorises.
-                    for i in 0..N {
-                        r[i] = super::output::byte(super::output::unit(v.0[i]));
-                    }
-                    r
-                };
-                let (r, g, b) = (bytes(c.x), bytes(c.y), bytes(c.z));
+                let bytes = super::output::bytes_of_lanes::<N>;
+                let (r, g, b) = (bytes(&c.x.0), bytes(&c.y.0), bytes(&c.z.0));
+                #[allow(clippy::needless_range_loop)] // Four arrays by one index.
                 for lane in 0..N {
-                    gb.color[base + lane] = [r[lane], g[lane], b[lane]];
+                    gb.rgb[pixels[lane] as usize] = [r[lane], g[lane], b[lane]];
                 }
             }
             crate::scene::Encoding::Srgb => {
-                for lane in 0..N {
-                    gb.color[base + lane] = super::output::encode(c.lane(lane), encoding);
+                for (lane, &pixel) in pixels.iter().enumerate() {
+                    gb.rgb[pixel as usize] = super::output::encode(c.lane(lane), encoding);
                 }
             }
         }
@@ -679,6 +773,49 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
 
 /// The widest group [`light_groups`] takes.
 const GROUP: usize = 16;
+
+/// Pixels the staging area of [`geometry_pass`] holds; a multiple of [`GROUP`].
+const STAGE: usize = 64;
+
+/// Short runs' pixels with their triangles' constants, one lane each, for [`flush_stage`]:
+/// fields 0-11 are the weight planes and `1 / w` (see [`LaneTriangle`]), 12-20 the corners'
+/// positions, 21-29 their normals, 30-31 `dx, dy`.
+struct Stage {
+    fields: Box<[[f32; STAGE]; 32]>,
+    pixel: [u16; STAGE],
+    material: [u32; STAGE],
+    len: usize,
+}
+
+impl Stage {
+    fn new() -> Self {
+        Stage {
+            fields: Box::new([[1.0; STAGE]; 32]),
+            pixel: [0; STAGE],
+            material: [0; STAGE],
+            len: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, g: &TriGeometry, dx: f32, dy: f32, material: u32, pixel: u16) {
+        let i = self.len;
+        let w = &g.weights;
+        let vectors = [
+            w.l0, w.ldx, w.ldy, w.inv_w, g.p[0], g.p[1], g.p[2], g.n[0], g.n[1], g.n[2],
+        ];
+        for (k, v) in vectors.iter().enumerate() {
+            self.fields[3 * k][i] = v.x;
+            self.fields[3 * k + 1][i] = v.y;
+            self.fields[3 * k + 2][i] = v.z;
+        }
+        self.fields[30][i] = dx;
+        self.fields[31][i] = dy;
+        self.material[i] = material;
+        self.pixel[i] = pixel;
+        self.len = i + 1;
+    }
+}
 
 /// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`].
 pub(crate) struct GBuffer {
@@ -689,7 +826,11 @@ pub(crate) struct GBuffer {
     ny: Vec<f32>,
     nz: Vec<f32>,
     material: Vec<u32>,
-    color: Vec<[u8; 3]>,
+    /// Each entry's pixel in the tile, `y * TILE + x`.
+    pixel: Vec<u16>,
+    /// The shaded bytes of each pixel of the tile, by pixel.
+    rgb: Vec<[u8; 3]>,
+    stage: Stage,
 }
 
 impl GBuffer {
@@ -704,21 +845,54 @@ impl GBuffer {
             ny: vec![0.0; n],
             nz: vec![0.0; n],
             material: vec![0; n],
-            color: vec![[0; 3]; n],
+            pixel: vec![0; n],
+            rgb: vec![[0; 3]; (TILE * TILE) as usize],
+            stage: Stage::new(),
         }
     }
 
-    /// Stores eight pixels from `i` on.
+    /// Stores `N` pixels of one material from entry `i` on; lane `k` is pixel `pixel(k)`.
     #[inline(always)]
-    fn put_lanes(&mut self, i: usize, p: &V3<F32x8>, n: &V3<F32x8>, material: u32) {
-        let lanes = i..i + 8;
+    fn put_lanes<const N: usize>(
+        &mut self,
+        i: usize,
+        p: &V3<Lanes<N>>,
+        n: &V3<Lanes<N>>,
+        material: u32,
+        pixel: impl Fn(usize) -> u16,
+    ) {
+        let lanes = i..i + N;
         self.px[lanes.clone()].copy_from_slice(&p.x.0);
         self.py[lanes.clone()].copy_from_slice(&p.y.0);
         self.pz[lanes.clone()].copy_from_slice(&p.z.0);
         self.nx[lanes.clone()].copy_from_slice(&n.x.0);
         self.ny[lanes.clone()].copy_from_slice(&n.y.0);
         self.nz[lanes.clone()].copy_from_slice(&n.z.0);
-        self.material[lanes].fill(material);
+        self.material[lanes.clone()].fill(material);
+        for (k, out) in self.pixel[lanes].iter_mut().enumerate() {
+            *out = pixel(k);
+        }
+    }
+
+    /// Stores `N` pixels with their own materials and places from entry `i` on.
+    #[inline(always)]
+    fn put_lanes_each<const N: usize>(
+        &mut self,
+        i: usize,
+        p: &V3<Lanes<N>>,
+        n: &V3<Lanes<N>>,
+        materials: &[u32; N],
+        pixels: &[u16; N],
+    ) {
+        let lanes = i..i + N;
+        self.px[lanes.clone()].copy_from_slice(&p.x.0);
+        self.py[lanes.clone()].copy_from_slice(&p.y.0);
+        self.pz[lanes.clone()].copy_from_slice(&p.z.0);
+        self.nx[lanes.clone()].copy_from_slice(&n.x.0);
+        self.ny[lanes.clone()].copy_from_slice(&n.y.0);
+        self.nz[lanes.clone()].copy_from_slice(&n.z.0);
+        self.material[lanes.clone()].copy_from_slice(materials);
+        self.pixel[lanes].copy_from_slice(pixels);
     }
 
     fn copy_entry(&mut self, from: usize, to: usize) {
@@ -733,5 +907,6 @@ impl GBuffer {
             a[to] = a[from];
         }
         self.material[to] = self.material[from];
+        self.pixel[to] = self.pixel[from];
     }
 }
