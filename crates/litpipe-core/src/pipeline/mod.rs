@@ -629,7 +629,7 @@ fn render_frame(
             }
             let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
             let buf = &mut *guard;
-            raster::raster_tile(chunks, tile, rect, buf, outputs.coverage);
+            raster::raster_tile(ctx.simd, chunks, tile, rect, buf, outputs.coverage);
             shade::shade_tile(&inputs, rect, buf, &target, outputs);
             buf.id
                 .iter()

@@ -10,6 +10,7 @@
 //! Names: `e0, e1, e2` are the edge functions at the current pixel, each biased by the
 //! top-left rule; stepping one pixel right adds `a * ONE`.
 
+use super::SimdLevel;
 use super::setup::{Chunk, ONE, SUBPIXEL_BITS, TILE};
 
 /// The visibility buffer's value for "no triangle".
@@ -43,8 +44,58 @@ impl TileBuffers {
 /// The pixel rectangle of a tile, inclusive: `[x0, y0, x1, y1]`.
 pub(crate) type Rect = [i32; 4];
 
-/// Rasterizes every triangle binned to `tile` (whose pixels are `rect`) into `buf`.
+/// Rasterizes every triangle binned to `tile` (whose pixels are `rect`) into `buf`, compiled
+/// for SIMD level `level`. Integer edge tests and the same `f32` operations per pixel on every
+/// level, so the result never depends on it.
 pub(crate) fn raster_tile(
+    level: SimdLevel,
+    chunks: &[Chunk],
+    tile: usize,
+    rect: Rect,
+    buf: &mut TileBuffers,
+    count_coverage: bool,
+) {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { raster_tile_avx512(chunks, tile, rect, buf, count_coverage) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { raster_tile_avx2(chunks, tile, rect, buf, count_coverage) }
+        }
+        _ => raster_tile_with(chunks, tile, rect, buf, count_coverage),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn raster_tile_avx2(
+    chunks: &[Chunk],
+    tile: usize,
+    rect: Rect,
+    buf: &mut TileBuffers,
+    count_coverage: bool,
+) {
+    raster_tile_with(chunks, tile, rect, buf, count_coverage)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn raster_tile_avx512(
+    chunks: &[Chunk],
+    tile: usize,
+    rect: Rect,
+    buf: &mut TileBuffers,
+    count_coverage: bool,
+) {
+    raster_tile_with(chunks, tile, rect, buf, count_coverage)
+}
+
+#[inline(always)]
+fn raster_tile_with(
     chunks: &[Chunk],
     tile: usize,
     rect: Rect,
@@ -91,19 +142,27 @@ pub(crate) fn raster_tile(
                 let start = ((y - rect[1]) as u32 * TILE) as usize + (x0 - rect[0]) as usize;
                 let depth = &mut buf.depth[start..start + n];
                 let ids = &mut buf.id[start..start + n];
-                let coverage = &mut buf.coverage[start..start + n];
+                // Branch-free, so that the loop vectorises: every pixel computes its test and
+                // depth, and the buffers take the new values where both pass.
+                if count_coverage {
+                    let coverage = &mut buf.coverage[start..start + n];
+                    #[allow(clippy::needless_range_loop)] // k is also the step count.
+                    for k in 0..n {
+                        let k32 = k as i32;
+                        let inside =
+                            ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0;
+                        coverage[k] += u32::from(inside);
+                    }
+                }
+                #[allow(clippy::needless_range_loop)] // k is also the step count.
                 for k in 0..n {
                     let k32 = k as i32;
-                    if ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0 {
-                        if count_coverage {
-                            coverage[k] += 1;
-                        }
-                        let z = z_row + k as f32 * dzdx;
-                        if z < depth[k] {
-                            depth[k] = z;
-                            ids[k] = id;
-                        }
-                    }
+                    let inside =
+                        ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0;
+                    let z = z_row + k as f32 * dzdx;
+                    let closer = inside & (z < depth[k]);
+                    depth[k] = if closer { z } else { depth[k] };
+                    ids[k] = if closer { id } else { ids[k] };
                 }
             }
         }

@@ -496,13 +496,16 @@ pub(crate) fn fill_background(inputs: &ShadeInputs, rect: Rect, target: &FrameTa
     let background =
         super::output::encode(inputs.ctx.settings.background, inputs.ctx.settings.encoding);
     let width = (rect[2] - rect[0] + 1) as usize;
+    // One row built once and copied whole (a pixel's three bytes at a time is much slower).
+    let mut pattern = [0u8; 3 * TILE as usize];
+    for px in pattern.chunks_exact_mut(3) {
+        px.copy_from_slice(&background);
+    }
     for y in rect[1]..=rect[3] {
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        for out in row.chunks_exact_mut(3) {
-            out.copy_from_slice(&background);
-        }
+        row.copy_from_slice(&pattern[..3 * width]);
     }
 }
 
@@ -547,18 +550,14 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
     // Pass 2: the equation, many pixels at a time, into the tile's bytes.
     light_groups_dispatch(ctx.simd, gb, count, ctx);
-    // Pass 3: background and shaded pixels into the frame's rows.
-    let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
+    // Pass 3: the tile's bytes (background from pass 1, shaded pixels from pass 2) into the
+    // frame's rows.
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        let ids = &buf.id[start..start + width];
-        let shaded = &gb.rgb[start..start + width];
-        for ((out, &id), rgb) in row.chunks_exact_mut(3).zip(ids).zip(shaded) {
-            out.copy_from_slice(if id == NO_TRIANGLE { &background } else { rgb });
-        }
+        row.copy_from_slice(gb.rgb[start..start + width].as_flattened());
     }
 }
 
@@ -618,6 +617,8 @@ fn geometry_pass<const N: usize>(
     let mut count = 0;
     let mut cached: Option<(u32, TriGeometry, u32)> = None;
     let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
+    let ctx = inputs.ctx;
+    let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
     gb.stage.len = 0;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
@@ -626,7 +627,10 @@ fn geometry_pass<const N: usize>(
         while k < width {
             let id = row[k];
             if id == NO_TRIANGLE {
-                k += 1;
+                // Background runs go straight into the tile's bytes.
+                let run = row[k..].iter().take_while(|&&r| r == NO_TRIANGLE).count();
+                gb.rgb[start + k..start + k + run].fill(background);
+                k += run;
                 continue;
             }
             let run = row[k..].iter().take_while(|&&r| r == id).count();
