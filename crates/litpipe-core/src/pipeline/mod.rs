@@ -519,7 +519,7 @@ fn render_frame(
 
     // 1. Vertex stage.
     vertex::run(scene, &ctx, &viewport, vertices, objects);
-    let triangles = vertex::Triangles { scene, objects };
+    let triangles = vertex::Triangles::new(scene, objects);
     times.vertex = clock.lap();
 
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
