@@ -18,14 +18,30 @@ pub struct SceneError {
     pub message: String,
 }
 
-fn err(path: impl Into<String>, message: impl Into<String>) -> SceneError {
+fn err(path: impl std::fmt::Display, message: impl Into<String>) -> SceneError {
     SceneError {
-        path: path.into(),
+        path: path.to_string(),
         message: message.into(),
     }
 }
 
-fn finite(path: &str, v: f32) -> Result<(), SceneError> {
+/// The path of field `name` of entry `index` of list `list`, e.g. `lights[2].position`:
+/// formatted only when an error names it, so that checking a valid scene allocates nothing
+/// (renderers validate every frame).
+#[derive(Clone, Copy)]
+struct Field<'a> {
+    list: &'static str,
+    index: usize,
+    name: &'a str,
+}
+
+impl std::fmt::Display for Field<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}[{}].{}", self.list, self.index, self.name)
+    }
+}
+
+fn finite(path: impl std::fmt::Display + Copy, v: f32) -> Result<(), SceneError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -33,7 +49,7 @@ fn finite(path: &str, v: f32) -> Result<(), SceneError> {
     }
 }
 
-fn finite3(path: &str, v: Vec3) -> Result<(), SceneError> {
+fn finite3(path: impl std::fmt::Display + Copy, v: Vec3) -> Result<(), SceneError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -44,7 +60,7 @@ fn finite3(path: &str, v: Vec3) -> Result<(), SceneError> {
     }
 }
 
-fn non_negative3(path: &str, v: Vec3) -> Result<(), SceneError> {
+fn non_negative3(path: impl std::fmt::Display + Copy, v: Vec3) -> Result<(), SceneError> {
     finite3(path, v)?;
     if v.min_element() < 0.0 {
         return Err(err(
@@ -55,7 +71,7 @@ fn non_negative3(path: &str, v: Vec3) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn attenuation(path: &str, abc: [f32; 3]) -> Result<(), SceneError> {
+fn attenuation(path: impl std::fmt::Display + Copy, abc: [f32; 3]) -> Result<(), SceneError> {
     finite3(path, Vec3::from_array(abc))?;
     if abc.iter().any(|&k| k < 0.0) || abc.iter().all(|&k| k == 0.0) {
         return Err(err(
@@ -126,19 +142,23 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
 
     non_negative3("ambient.intensity", scene.ambient)?;
     for (i, light) in scene.lights.iter().enumerate() {
-        let p = |field: &str| format!("lights[{i}].{field}");
-        non_negative3(&p("diffuse"), light.diffuse)?;
-        non_negative3(&p("specular"), light.specular)?;
+        let p = |name| Field {
+            list: "lights",
+            index: i,
+            name,
+        };
+        non_negative3(p("diffuse"), light.diffuse)?;
+        non_negative3(p("specular"), light.specular)?;
         match light.kind {
             LightKind::Point {
                 position,
                 attenuation: abc,
             } => {
-                finite3(&p("position"), position)?;
-                attenuation(&p("attenuation"), abc)?;
+                finite3(p("position"), position)?;
+                attenuation(p("attenuation"), abc)?;
             }
             LightKind::Directional { direction } => {
-                finite3(&p("direction"), direction)?;
+                finite3(p("direction"), direction)?;
                 if direction == Vec3::ZERO {
                     return Err(err(p("direction"), "must not be zero"));
                 }
@@ -150,52 +170,53 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
                 exponent,
                 attenuation: abc,
             } => {
-                finite3(&p("position"), position)?;
-                finite3(&p("direction"), direction)?;
+                finite3(p("position"), position)?;
+                finite3(p("direction"), direction)?;
                 if direction == Vec3::ZERO {
                     return Err(err(p("direction"), "must not be zero"));
                 }
-                finite(&p("cutoff"), cutoff)?;
+                finite(p("cutoff"), cutoff)?;
                 if !(0.0..=90.0).contains(&cutoff) {
                     return Err(err(
                         p("cutoff"),
                         format!("must be in 0..=90 degrees, got {cutoff}"),
                     ));
                 }
-                finite(&p("exponent"), exponent)?;
+                finite(p("exponent"), exponent)?;
                 if exponent < 0.0 {
                     return Err(err(p("exponent"), format!("must be >= 0, got {exponent}")));
                 }
-                attenuation(&p("attenuation"), abc)?;
+                attenuation(p("attenuation"), abc)?;
             }
         }
     }
 
     for (i, object) in scene.objects.iter().enumerate() {
-        let p = |field: &str| format!("objects[{i}].{field}");
+        let p = |name| Field {
+            list: "objects",
+            index: i,
+            name,
+        };
         let m = &object.material;
-        non_negative3(&p("material.ambient_color"), m.ambient_color)?;
-        non_negative3(&p("material.diffuse_color"), m.diffuse_color)?;
-        non_negative3(&p("material.specular_color"), m.specular_color)?;
-        non_negative3(&p("material.emission"), m.emission)?;
+        non_negative3(p("material.ambient_color"), m.ambient_color)?;
+        non_negative3(p("material.diffuse_color"), m.diffuse_color)?;
+        non_negative3(p("material.specular_color"), m.specular_color)?;
+        non_negative3(p("material.emission"), m.emission)?;
         for (name, v) in [
-            ("ka", m.ka),
-            ("kd", m.kd),
-            ("ks", m.ks),
-            ("shininess", m.shininess),
+            ("material.ka", m.ka),
+            ("material.kd", m.kd),
+            ("material.ks", m.ks),
+            ("material.shininess", m.shininess),
         ] {
-            finite(&p(&format!("material.{name}")), v)?;
+            finite(p(name), v)?;
             if v < 0.0 {
-                return Err(err(
-                    p(&format!("material.{name}")),
-                    format!("must be >= 0, got {v}"),
-                ));
+                return Err(err(p(name), format!("must be >= 0, got {v}")));
             }
         }
         let t = &object.transform;
-        finite3(&p("scale"), t.scale)?;
-        finite3(&p("rotate"), t.rotate)?;
-        finite3(&p("translate"), t.translate)?;
+        finite3(p("scale"), t.scale)?;
+        finite3(p("rotate"), t.rotate)?;
+        finite3(p("translate"), t.translate)?;
         if t.scale.x * t.scale.y * t.scale.z == 0.0 {
             return Err(err(
                 p("scale"),

@@ -7,16 +7,6 @@ use litpipe::primitives::Primitive;
 use litpipe::scene::*;
 use litpipe::{Mesh, Outputs};
 
-fn shiny() -> Material {
-    Material {
-        ka: 0.1,
-        kd: 0.4,
-        ks: 0.9,
-        shininess: 80.0,
-        ..Material::from_color(Vec3::new(0.2, 0.4, 0.9))
-    }
-}
-
 fn render_mesh(mesh: &Mesh, shading: Shading, light_dir: Vec3) -> Vec<f32> {
     let light = Light {
         kind: LightKind::Directional {

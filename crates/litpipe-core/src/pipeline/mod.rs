@@ -97,25 +97,37 @@ pub(crate) struct FrameContext {
 }
 
 impl FrameContext {
-    fn new(scene: &Scene, outputs: Outputs, simd: SimdLevel) -> Self {
+    /// The frame's values, in `lights` and `materials` (cleared first) to reuse their memory.
+    fn new(
+        scene: &Scene,
+        outputs: Outputs,
+        simd: SimdLevel,
+        mut lights: Vec<EyeLight>,
+        mut materials: Vec<Material>,
+    ) -> Self {
         let settings = scene.render.clone();
         let eye_from_world = scene.camera.eye_from_world();
         let aspect = settings.width as f32 / settings.height as f32;
+        lights.clear();
+        lights.extend(
+            scene
+                .lights
+                .iter()
+                .map(|l| EyeLight::from_world(l, &eye_from_world)),
+        );
+        materials.clear();
+        materials.extend(scene.objects.iter().map(|o| o.material));
         FrameContext {
             eye_from_world,
             clip_from_eye: scene.camera.clip_from_eye(aspect),
-            lights: scene
-                .lights
-                .iter()
-                .map(|l| EyeLight::from_world(l, &eye_from_world))
-                .collect(),
+            lights,
             ambient: scene.ambient,
             model: LightingModel {
                 specular: settings.specular,
                 viewer: settings.viewer,
                 attenuate_specular: settings.attenuate_specular,
             },
-            materials: scene.objects.iter().map(|o| o.material).collect(),
+            materials,
             terms: outputs.terms || outputs.light.is_some(),
             chosen_light: outputs.light,
             simd,
@@ -385,6 +397,9 @@ impl Clock {
 struct Scratch {
     /// The last frame's stage times.
     times: StageTimes,
+    /// `FrameContext`'s lists, kept between frames.
+    lights: Vec<EyeLight>,
+    materials: Vec<Material>,
     vertices: vertex::VertexStream,
     objects: Vec<vertex::ObjectInfo>,
     /// One set of tile buffers per worker thread, indexed by rayon's thread index.
@@ -502,16 +517,24 @@ fn render_frame(
     scratch: &mut Scratch,
     frame: &mut Frame,
 ) {
-    let ctx = FrameContext::new(scene, outputs, simd);
-    let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let mut clock = Clock::start();
     let Scratch {
         times,
+        lights,
+        materials,
         vertices,
         objects,
         tiles,
         chunks,
     } = scratch;
+    let ctx = FrameContext::new(
+        scene,
+        outputs,
+        simd,
+        std::mem::take(lights),
+        std::mem::take(materials),
+    );
+    let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let workers = rayon::current_num_threads() + 1;
     if tiles.len() < workers {
         tiles.resize_with(workers, || Mutex::new(raster::TileBuffers::new()));
@@ -639,6 +662,7 @@ fn render_frame(
         .sum();
     frame.stats.pixels_shaded = shaded;
     times.tiles = clock.lap();
+    (*lights, *materials) = (ctx.lights, ctx.materials);
 }
 
 /// Keeps, resizes or drops an optional plane.

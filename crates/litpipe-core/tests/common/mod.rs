@@ -110,3 +110,14 @@ pub fn emissive(color: Vec3) -> Material {
         shininess: 1.0,
     }
 }
+
+/// A blue material with a strong, tight highlight.
+pub fn shiny() -> Material {
+    Material {
+        ka: 0.1,
+        kd: 0.4,
+        ks: 0.9,
+        shininess: 80.0,
+        ..Material::from_color(Vec3::new(0.2, 0.4, 0.9))
+    }
+}
