@@ -330,6 +330,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "ms_max": times[times.len() - 1],
                 "ms_mean": times.iter().sum::<f64>() / times.len() as f64,
                 "stage_ms_median": {"vertex": vertex, "setup": setup, "tiles": tiles},
+                "memory": memory_report(&scene),
                 "triangles": frame.stats.triangles,
                 "triangles_rasterized": frame.stats.triangles_rasterized,
                 "pixels": scene.render.width as u64 * scene.render.height as u64,
@@ -399,4 +400,34 @@ fn main() -> ExitCode {
         }
         Err(_) => ExitCode::from(101),
     }
+}
+
+/// The process's peak resident memory against what the frame needs at least: the meshes
+/// (positions, normals, indices) and a framebuffer as GL keeps one (RGBA8 colour and a 32-bit
+/// depth per pixel). Peak RSS also counts the program itself and the loading of the scene, so
+/// the ratio is an upper bound. `null` where the system does not report a peak (not Linux).
+fn memory_report(scene: &litpipe::Scene) -> serde_json::Value {
+    let mesh_bytes: usize = scene
+        .objects
+        .iter()
+        .map(|o| {
+            let m = &o.mesh;
+            12 * (m.positions().len() + m.normals().len() + m.triangles().len())
+        })
+        .sum();
+    let framebuffer_bytes = 8 * scene.render.width as usize * scene.render.height as usize;
+    let peak = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+            let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(kib * 1024)
+        });
+    serde_json::json!({
+        "peak_rss_bytes": peak,
+        "mesh_bytes": mesh_bytes,
+        "framebuffer_bytes": framebuffer_bytes,
+        "peak_over_mesh_and_framebuffer":
+            peak.map(|p| p as f64 / (mesh_bytes + framebuffer_bytes) as f64),
+    })
 }

@@ -151,6 +151,19 @@ fn bench_prints_one_json_object() {
     }
     assert_eq!(v["frames"], 3);
     assert_eq!(v["pixels"], 64 * 48);
+    // Stage times are parts of a frame: each between 0 and the slowest frame.
+    let stages = &v["stage_ms_median"];
+    for k in ["vertex", "setup", "tiles"] {
+        let t = stages[k].as_f64().expect("a stage time");
+        assert!(t >= 0.0 && t <= v["ms_max"].as_f64().unwrap(), "{k}: {v}");
+    }
+    // The framebuffer is RGBA8 and 32-bit depth; the room's meshes are not empty.
+    let memory = &v["memory"];
+    assert_eq!(memory["framebuffer_bytes"], 8 * 64 * 48);
+    assert!(memory["mesh_bytes"].as_u64().unwrap() > 0);
+    if cfg!(target_os = "linux") {
+        assert!(memory["peak_rss_bytes"].as_u64().unwrap() > 0, "{v}");
+    }
 }
 
 #[test]
