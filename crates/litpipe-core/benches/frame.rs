@@ -1,9 +1,11 @@
-//! Whole frames of the benchmark spheres at 1920x1080, per shading mode, thread count and SIMD
-//! level: `cargo bench -p litpipe --bench frame`. Compare within one run; the machine is shared.
+//! Frames of the benchmark spheres at 1920x1080: whole frames per shading mode, thread count
+//! and SIMD level, and each stage of the 1M-triangle frame on its own:
+//! `cargo bench -p litpipe --bench frame`. Compare within one run; the machine is shared.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use litpipe::scene::Shading;
 use litpipe::{Renderer, SimdLevel};
+use std::time::Duration;
 
 mod support;
 use support::sphere_scene;
@@ -37,5 +39,40 @@ fn modes_and_threads(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, phong_by_simd_level, modes_and_threads);
+/// Picks one stage's time.
+type StageOf = fn(&litpipe::StageTimes) -> Duration;
+
+/// Each stage of the 1M-triangle frame, per shading mode, on 2 threads: whole frames are rendered
+/// and only the named stage's time (`Renderer::last_stage_times`) is counted.
+fn stages(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sphere1m_1080p_stages");
+    g.sample_size(10);
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let scene = sphere_scene(708, 706, shading);
+        let r = Renderer::new(2).unwrap();
+        let stage_names: [(&str, StageOf); 3] = [
+            ("vertex", |t| t.vertex),
+            ("setup", |t| t.setup),
+            ("tiles", |t| t.tiles),
+        ];
+        for (name, stage) in stage_names {
+            let mode = format!("{shading:?}").to_lowercase();
+            g.bench_function(BenchmarkId::new(mode, name), |b| {
+                b.iter_custom(|iterations| {
+                    let mut frame = litpipe::Frame::default();
+                    (0..iterations)
+                        .map(|_| {
+                            r.render_into(&scene, litpipe::Outputs::default(), &mut frame)
+                                .unwrap();
+                            stage(&r.last_stage_times())
+                        })
+                        .sum()
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, phong_by_simd_level, modes_and_threads, stages);
 criterion_main!(benches);
