@@ -125,45 +125,127 @@ fn raster_tile_with(
             // Depth changes by this much per pixel to the right.
             let dzdx = ONE as f32 * (eb.a as f32 * tri.dz[0] + ec.a as f32 * tri.dz[1]);
             let n = (x1 - x0 + 1).max(0) as usize;
+            // Biased edge functions at the first pixel of the first row, stepped exactly (in
+            // integers) from row to row.
+            let mut e = [
+                ea.at_pixel(x0, y0) + bias[0],
+                eb.at_pixel(x0, y0) + bias[1],
+                ec.at_pixel(x0, y0) + bias[2],
+            ];
+            let row_step = [ea.b as i64 * ONE, eb.b as i64 * ONE, ec.b as i64 * ONE];
             for y in y0..=y1 {
-                // Biased edge functions at the first pixel of the row. A step adds 256 a, so
-                // e + 256 a k >= 0 exactly when (e >> 8) + a k >= 0 (llvmpipe's trick), which
-                // runs in i32 once e >> 8 is clamped to where its sign can no longer change.
-                let e = [
-                    ea.at_pixel(x0, y) + bias[0],
-                    eb.at_pixel(x0, y) + bias[1],
-                    ec.at_pixel(x0, y) + bias[2],
-                ];
+                // A step right adds 256 a, so e + 256 a k >= 0 exactly when (e >> 8) + a k >= 0
+                // (llvmpipe's trick), which runs in i32 once e >> 8 is clamped to where its
+                // sign can no longer change.
                 let q = e.map(|v| (v >> SUBPIXEL_BITS).clamp(-(1 << 30), 1 << 30) as i32);
                 // Depth at the first pixel from the unbiased weights of vertices 1 and 2.
                 let z_row = tri.z0
                     + (e[1] - bias[1]) as f32 * tri.dz[0]
                     + (e[2] - bias[2]) as f32 * tri.dz[1];
+                for (e, step) in e.iter_mut().zip(row_step) {
+                    *e += step;
+                }
                 let start = ((y - rect[1]) as u32 * TILE) as usize + (x0 - rect[0]) as usize;
-                let depth = &mut buf.depth[start..start + n];
-                let ids = &mut buf.id[start..start + n];
-                // Branch-free, so that the loop vectorises: every pixel computes its test and
-                // depth, and the buffers take the new values where both pass.
-                if count_coverage {
-                    let coverage = &mut buf.coverage[start..start + n];
-                    #[allow(clippy::needless_range_loop)] // k is also the step count.
-                    for k in 0..n {
-                        let k32 = k as i32;
-                        let inside =
-                            ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0;
-                        coverage[k] += u32::from(inside);
+                // The covered pixels of the row: exactly the k in 0..n with q_i + a_i k >= 0 for
+                // all three edges. Wide rows solve for that span (three divisions) and skip
+                // the test per pixel; narrow ones test each pixel.
+                let (first, end) = if n > SPAN_MIN {
+                    let span = covered_span(q, a, n);
+                    (span.start, span.end)
+                } else {
+                    (0, n)
+                };
+                if first >= end {
+                    continue;
+                }
+                let range = start + first..start + end;
+                let depth = &mut buf.depth[range.clone()];
+                let ids = &mut buf.id[range.clone()];
+                // Branch-free loops, so that they vectorise: every pixel computes its depth, and
+                // the buffers take the new values where the tests pass.
+                if n <= SPAN_MIN {
+                    let inside = |k: usize| {
+                        let k = k as i32;
+                        ((q[0] + a[0] * k) | (q[1] + a[1] * k) | (q[2] + a[2] * k)) >= 0
+                    };
+                    if count_coverage {
+                        for (k, c) in buf.coverage[range].iter_mut().enumerate() {
+                            *c += u32::from(inside(k));
+                        }
+                    }
+                    for k in 0..depth.len() {
+                        let z = z_row + k as f32 * dzdx;
+                        let closer = inside(k) & (z < depth[k]);
+                        depth[k] = if closer { z } else { depth[k] };
+                        ids[k] = if closer { id } else { ids[k] };
+                    }
+                } else {
+                    // Every pixel of the span is inside: only the depth test remains.
+                    if count_coverage {
+                        buf.coverage[range].iter_mut().for_each(|c| *c += 1);
+                    }
+                    for j in 0..depth.len() {
+                        let z = z_row + (first + j) as f32 * dzdx;
+                        let closer = z < depth[j];
+                        depth[j] = if closer { z } else { depth[j] };
+                        ids[j] = if closer { id } else { ids[j] };
                     }
                 }
-                #[allow(clippy::needless_range_loop)] // k is also the step count.
-                for k in 0..n {
-                    let k32 = k as i32;
-                    let inside =
-                        ((q[0] + a[0] * k32) | (q[1] + a[1] * k32) | (q[2] + a[2] * k32)) >= 0;
-                    let z = z_row + k as f32 * dzdx;
-                    let closer = inside & (z < depth[k]);
-                    depth[k] = if closer { z } else { depth[k] };
-                    ids[k] = if closer { id } else { ids[k] };
-                }
+            }
+        }
+    }
+}
+
+/// Rows at most this wide test each pixel; wider ones solve for their covered span.
+const SPAN_MIN: usize = 8;
+
+/// The `k` in `0..n` where `q_i + a_i k >= 0` for every edge `i`, which is an interval
+/// because each condition is a half-line in `k`.
+#[inline(always)]
+fn covered_span(q: [i32; 3], a: [i32; 3], n: usize) -> std::ops::Range<usize> {
+    let (mut lo, mut hi) = (0i64, n as i64 - 1);
+    for (q, a) in q.into_iter().zip(a) {
+        let (q, a) = (q as i64, a as i64);
+        if a > 0 {
+            // k >= -q / a, rounded up.
+            lo = lo.max(-(q.div_euclid(a)));
+        } else if a < 0 {
+            // k <= q / -a, rounded down.
+            hi = hi.min(q.div_euclid(-a));
+        } else if q < 0 {
+            return 0..0;
+        }
+    }
+    if lo > hi {
+        0..0
+    } else {
+        lo as usize..hi as usize + 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The solved span is exactly the set of pixels the per-pixel test accepts.
+        #[test]
+        fn covered_span_is_the_per_pixel_test(
+            q in prop::array::uniform3(-(1i32 << 30)..=(1 << 30)),
+            a in prop::array::uniform3(-(1i32 << 24)..(1 << 24)),
+            small in prop::array::uniform3(-3000i32..3000),
+            n in 1usize..=64,
+            use_small in any::<bool>(),
+        ) {
+            // Small steps too, so that spans end inside the row as often as not.
+            let a = if use_small { small.map(|s| s / 8) } else { a };
+            let q = if use_small { small } else { q };
+            let span = covered_span(q, a, n);
+            for k in 0..n {
+                let k32 = k as i32;
+                let inside = (0..3).all(|i| q[i] as i64 + a[i] as i64 * k32 as i64 >= 0);
+                prop_assert_eq!(span.contains(&k), inside, "k = {}", k);
             }
         }
     }
