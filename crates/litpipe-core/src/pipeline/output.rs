@@ -28,23 +28,22 @@ pub fn byte(v: f32) -> u8 {
     (v * 255.0 + 0.5) as u8
 }
 
-/// [`byte`]`(`[`unit`]`(i))` for every lane at once: the same clamp, scale and truncation, with a
-/// conversion that vectorises (`as u8` checks each lane for NaN and overflow).
+/// Linear [`encode`] of `N` colours at once, each packed as `r | g << 8 | b << 16`: per channel
+/// [`byte`]`(`[`unit`]`(i))`, the same clamp, scale and truncation, with a conversion that
+/// vectorises (`as u8` checks each lane for NaN and overflow).
 #[inline(always)]
-pub fn bytes_of_lanes<const N: usize>(i: &[f32; N]) -> [u8; N] {
-    let mut scaled = [0.0f32; N];
+pub fn packed_lanes<const N: usize>(r: &[f32; N], g: &[f32; N], b: &[f32; N]) -> [u32; N] {
+    let mut packed = [0u32; N];
     #[allow(clippy::needless_range_loop)] // Indexed so that it vectorises.
     for k in 0..N {
-        scaled[k] = unit(i[k]) * 255.0 + 0.5;
+        let channel = |i: f32| {
+            // Safety: `unit` maps every input, NaN included, into [0, 1], so the value is in
+            // [0.5, 255.5]: finite and in range of i32.
+            unsafe { (unit(i) * 255.0 + 0.5).to_int_unchecked::<i32>() as u32 }
+        };
+        packed[k] = channel(r[k]) | channel(g[k]) << 8 | channel(b[k]) << 16;
     }
-    let mut r = [0u8; N];
-    #[allow(clippy::needless_range_loop)]
-    for k in 0..N {
-        // Safety: `unit` maps every input, NaN included, into [0, 1], so the value is in
-        // [0.5, 255.5]: finite and in range of i32.
-        r[k] = unsafe { scaled[k].to_int_unchecked::<i32>() } as u8;
-    }
-    r
+    packed
 }
 
 /// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
@@ -92,9 +91,25 @@ mod tests {
             3.0 / 510.0,
             0.123,
         ];
-        let got = bytes_of_lanes(&values);
-        for (v, b) in values.iter().zip(got) {
-            assert_eq!(b, encode_channel(*v, Encoding::Linear), "{v}");
+        // Each value in each channel, with the other channels holding other values.
+        let mut shifted = values;
+        shifted.rotate_left(5);
+        let mut shifted2 = values;
+        shifted2.rotate_left(11);
+        for (r, g, b) in [
+            (&values, &shifted, &shifted2),
+            (&shifted, &shifted2, &values),
+            (&shifted2, &values, &shifted),
+        ] {
+            let got = packed_lanes(r, g, b);
+            for k in 0..values.len() {
+                let want = encode(Vec3::new(r[k], g[k], b[k]), Encoding::Linear);
+                assert_eq!(
+                    got[k].to_le_bytes(),
+                    [want[0], want[1], want[2], 0],
+                    "lane {k}"
+                );
+            }
         }
     }
 

@@ -557,7 +557,9 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        row.copy_from_slice(gb.rgb[start..start + width].as_flattened());
+        for (out, &rgb) in row.chunks_exact_mut(3).zip(&gb.rgb[start..start + width]) {
+            out.copy_from_slice(&rgb.to_le_bytes()[..3]);
+        }
     }
 }
 
@@ -619,6 +621,7 @@ fn geometry_pass<const N: usize>(
     let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
     let ctx = inputs.ctx;
     let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
+    let packed_background = u32::from_le_bytes([background[0], background[1], background[2], 0]);
     gb.stage.len = 0;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
@@ -629,7 +632,7 @@ fn geometry_pass<const N: usize>(
             if id == NO_TRIANGLE {
                 // Background runs go straight into the tile's bytes.
                 let run = row[k..].iter().take_while(|&&r| r == NO_TRIANGLE).count();
-                gb.rgb[start + k..start + k + run].fill(background);
+                gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
                 continue;
             }
@@ -759,16 +762,15 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         match encoding {
             // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
             crate::scene::Encoding::Linear => {
-                let bytes = super::output::bytes_of_lanes::<N>;
-                let (r, g, b) = (bytes(&c.x.0), bytes(&c.y.0), bytes(&c.z.0));
-                #[allow(clippy::needless_range_loop)] // Four arrays by one index.
-                for lane in 0..N {
-                    gb.rgb[pixels[lane] as usize] = [r[lane], g[lane], b[lane]];
+                let packed = super::output::packed_lanes::<N>(&c.x.0, &c.y.0, &c.z.0);
+                for (&pixel, rgb) in pixels.iter().zip(packed) {
+                    gb.rgb[pixel as usize] = rgb;
                 }
             }
             crate::scene::Encoding::Srgb => {
                 for (lane, &pixel) in pixels.iter().enumerate() {
-                    gb.rgb[pixel as usize] = super::output::encode(c.lane(lane), encoding);
+                    let [r, g, b] = super::output::encode(c.lane(lane), encoding);
+                    gb.rgb[pixel as usize] = u32::from_le_bytes([r, g, b, 0]);
                 }
             }
         }
@@ -833,7 +835,8 @@ pub(crate) struct GBuffer {
     /// Each entry's pixel in the tile, `y * TILE + x`.
     pixel: Vec<u16>,
     /// The shaded bytes of each pixel of the tile, by pixel.
-    rgb: Vec<[u8; 3]>,
+    /// (Red, green and blue in the low three bytes: one store per pixel.)
+    rgb: Vec<u32>,
     stage: Stage,
 }
 
@@ -850,7 +853,7 @@ impl GBuffer {
             nz: vec![0.0; n],
             material: vec![0; n],
             pixel: vec![0; n],
-            rgb: vec![[0; 3]; (TILE * TILE) as usize],
+            rgb: vec![0; (TILE * TILE) as usize],
             stage: Stage::new(),
         }
     }
