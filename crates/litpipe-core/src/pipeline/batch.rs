@@ -78,7 +78,7 @@ fn points_avx2(
     sign: f32,
     out: &mut [Vec3],
 ) {
-    points::<8>(ctx, materials, p, n, sign, out)
+    points::<16>(ctx, materials, p, n, sign, out)
 }
 
 /// `N` points at a time; the last group repeats its last point in the unused lanes.

@@ -25,17 +25,19 @@ use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
-/// How Phong shading evaluates the equation per pixel. Every level gives the same image, bit
-/// for bit: the same operations in the same order per pixel, only more pixels per instruction.
+/// How the vertex lighting, the flat colours, rasterization and Phong shading are compiled and
+/// how many points each step takes. Every level gives the same image, bit for bit: the same
+/// operations in the same order per pixel, only more pixels per instruction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SimdLevel {
     /// One pixel at a time: the reference.
     Scalar,
-    /// Eight pixels at a time in portable code (SSE2 on x86-64).
+    /// Eight at a time in portable code (SSE2 on x86-64).
     Lanes8,
-    /// Eight pixels at a time compiled for AVX2.
+    /// Sixteen at a time compiled for AVX2: two 8-wide registers per value, which gives the
+    /// long dependency chains of `pow` twice the independent work.
     Avx2,
-    /// Eight pixels at a time compiled for AVX-512.
+    /// Sixteen at a time compiled for AVX-512.
     Avx512,
 }
 

@@ -437,7 +437,7 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
     let encoding = inputs.ctx.settings.encoding;
     let flat = inputs.ctx.settings.shading == Shading::Flat;
-    // Phong without eight-wide shading: the per-pixel reference.
+    // Phong without many-wide shading: the per-pixel reference.
     if !flat && inputs.ctx.settings.shading == Shading::Phong {
         return shade_tile_reference(inputs, rect, buf, target);
     }
@@ -509,7 +509,7 @@ pub(crate) fn fill_background(inputs: &ShadeInputs, rect: Rect, target: &FrameTa
     }
 }
 
-/// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the eight-wide path.
+/// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the many-wide path.
 fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, target: &FrameTarget) {
     let encoding = inputs.ctx.settings.encoding;
     let background = super::output::encode(inputs.ctx.settings.background, encoding);
@@ -589,7 +589,7 @@ fn geometry_dispatch(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn geometry_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
-    geometry_pass::<8>(inputs, rect, ids, gb)
+    geometry_pass::<16>(inputs, rect, ids, gb)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -724,7 +724,7 @@ fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn light_groups_avx2(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    light_groups::<8>(gb, count, ctx)
+    light_groups::<16>(gb, count, ctx)
 }
 
 #[cfg(target_arch = "x86_64")]
