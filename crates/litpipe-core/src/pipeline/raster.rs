@@ -108,7 +108,13 @@ fn raster_tile_with(
         buf.coverage.fill(0);
     }
     for (chunk_index, chunk) in chunks.iter().enumerate() {
-        for &local in chunk.bins.tile(tile) {
+        let bin = chunk.bins.tile(tile);
+        for (i, &local) in bin.iter().enumerate() {
+            // The set-up triangles were written long before and are mostly out of the caches:
+            // ask for one a few places ahead, so that its load overlaps this one's work.
+            if let Some(&ahead) = bin.get(i + PREFETCH_AHEAD) {
+                prefetch(&chunk.tris[ahead as usize]);
+            }
             let tri = &chunk.tris[local as usize];
             let id = (chunk_index as u32) << 16 | local as u32;
             // The part of the triangle's bounding box inside this tile.
@@ -194,6 +200,26 @@ fn raster_tile_with(
             }
         }
     }
+}
+
+/// How many triangles ahead [`raster_tile`] prefetches.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Asks the CPU to bring `t` (both of its cache lines) towards the caches; nothing elsewhere.
+#[inline(always)]
+fn prefetch<T>(t: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let p = (t as *const T).cast::<i8>();
+        // Safety: prefetching has no effect on memory; the addresses are those of `t`.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = t;
 }
 
 /// Rows at most this wide test each pixel; wider ones solve for their covered span.
