@@ -205,7 +205,8 @@ fn raster_tile_with(
 /// How many triangles ahead [`raster_tile`] prefetches.
 const PREFETCH_AHEAD: usize = 8;
 
-/// Asks the CPU to bring `t` (both of its cache lines) towards the caches; nothing elsewhere.
+/// Asks the CPU to bring `t` (the cache lines of its first 128 bytes) towards the caches;
+/// nothing on other architectures.
 #[inline(always)]
 fn prefetch<T>(t: &T) {
     #[cfg(target_arch = "x86_64")]

@@ -125,7 +125,7 @@ impl Edge {
 /// triangle's, with weights `(1, 0, 0)`, `(0, 1, 0)`, `(0, 0, 1)`.
 pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
 
-/// A triangle ready for rasterization. Kept small (104 bytes): a 1M-triangle frame writes and
+/// A triangle ready for rasterization. Kept small (112 bytes): a 1M-triangle frame writes and
 /// reads back one per visible triangle. What only some triangles need lives beside it in the
 /// [`Chunk`]: the weights of clipped triangles' corners and flat colours.
 #[derive(Debug, Clone, Copy)]
@@ -144,8 +144,9 @@ pub(crate) struct TriSetup {
     bbox: [u16; 4],
     /// The object the triangle belongs to.
     pub object: u32,
-    /// The original triangle's index in its object's mesh.
-    pub local: u32,
+    /// The original triangle's vertices, in the vertex stream and in the mesh's order: what
+    /// shading reads, without going back to the mesh.
+    pub corners: [u32; 3],
     /// Index into `Chunk::clipped_bary`, or [`NOT_CLIPPED`].
     pub clipped: u32,
     /// Bit `i`: edge `i` is not a top or left edge; bit 3: the triangle faces away; bit 4:
@@ -261,8 +262,7 @@ pub(crate) fn setup_chunk(
         let first = object.triangle_base as usize;
         let end = (first + mesh.len()).min(range.end);
         let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
-        for (local, corners) in mesh[t - first..end - first].iter().enumerate() {
-            let local = (t - first + local) as u32;
+        for corners in &mesh[t - first..end - first] {
             let [i0, i1, i2] = corners.map(|i| base + i as usize);
             let codes = [
                 vertices.outcode[i0],
@@ -273,6 +273,7 @@ pub(crate) fn setup_chunk(
                 continue; // Trivially outside one plane.
             }
             let before = out.tris.len();
+            let corner_ids = [i0 as u32, i1 as u32, i2 as u32];
             if codes[0] | codes[1] | codes[2] == 0 {
                 // Inside the guard band and the depth range: projected once per vertex already.
                 let s = &vertices.screen;
@@ -281,7 +282,7 @@ pub(crate) fn setup_chunk(
                     viewport,
                     mirrored,
                     cull,
-                    [o as u32, local],
+                    (o as u32, corner_ids),
                 ) {
                     bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
                     out.tris.push(tri);
@@ -294,9 +295,13 @@ pub(crate) fn setup_chunk(
                     let [Some(a), Some(b), Some(c)] = projected else {
                         continue;
                     };
-                    let Some(mut tri) =
-                        setup_triangle([&a, &b, &c], viewport, mirrored, cull, [o as u32, local])
-                    else {
+                    let Some(mut tri) = setup_triangle(
+                        [&a, &b, &c],
+                        viewport,
+                        mirrored,
+                        cull,
+                        (o as u32, corner_ids),
+                    ) else {
                         continue;
                     };
                     let mut bary = corners.map(|c| c.bary);
@@ -388,14 +393,14 @@ pub(crate) fn project(p: Vec4, viewport: &Viewport) -> Option<ScreenVertex> {
 const SWAPPED: u8 = 16;
 
 /// Snaps, culls and builds the edge functions of one projected triangle; `id` is its object
-/// and its index in the object's mesh.
+/// and the original triangle's vertices in the vertex stream.
 #[inline(always)]
 fn setup_triangle(
     screen: [&ScreenVertex; 3],
     viewport: &Viewport,
     mirrored: bool,
     cull: Cull,
-    id: [u32; 2],
+    (object, corners): (u32, [u32; 3]),
 ) -> Option<TriSetup> {
     let [v0, v1, v2] = screen;
     // Twice the signed area, exactly. Negative means counter-clockwise in NDC: a front face.
@@ -458,8 +463,8 @@ fn setup_triangle(
         inv_area2,
         inv_w: [v0.inv_w, v1.inv_w, v2.inv_w],
         bbox: [x0 as u16, y0 as u16, x1 as u16, y1 as u16],
-        object: id[0],
-        local: id[1],
+        object,
+        corners,
         clipped: NOT_CLIPPED,
         flags,
     })

@@ -52,8 +52,8 @@ struct Corners<'a> {
 
 impl<'a> Corners<'a> {
     #[inline]
-    fn of(inputs: &ShadeInputs, chunk: &'a Chunk, tri: &TriSetup) -> Self {
-        let v = inputs.triangles.corners(tri.object, tri.local);
+    fn of(chunk: &'a Chunk, tri: &TriSetup) -> Self {
+        let v = tri.corners.map(|i| i as usize);
         match chunk.bary(tri) {
             Some(bary) => Corners {
                 vertices: v,
@@ -166,10 +166,10 @@ pub(crate) struct TriGeometry {
 impl TriGeometry {
     pub(crate) fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         let ctx = inputs.ctx;
-        let corners = Corners::of(inputs, chunk, tri);
+        let corners = Corners::of(chunk, tri);
         let v = inputs.vertices;
         let mut n = if ctx.settings.shading == Shading::Flat {
-            let original = inputs.triangles.corners(tri.object, tri.local);
+            let original = tri.corners.map(|i| i as usize);
             let f = crate::normals::face_normal(original.map(|i| v.eye_position[i]));
             let object = inputs.triangles.objects[tri.object as usize];
             [if object.mirrored { -f } else { f }; 3]
@@ -276,7 +276,7 @@ struct TriColors {
 impl TriColors {
     fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         TriColors {
-            c: Corners::of(inputs, chunk, tri).values(gouraud_colors(inputs, tri)),
+            c: Corners::of(chunk, tri).values(gouraud_colors(inputs, tri)),
             weights: WeightPlanes::new(tri, inputs.ctx.settings.interpolation),
         }
     }
@@ -317,7 +317,7 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Vec3
     match ctx.settings.shading {
         Shading::Flat => chunk.flat_colors[(id & 0xffff) as usize],
         Shading::Gouraud => {
-            let corners = Corners::of(inputs, chunk, tri);
+            let corners = Corners::of(chunk, tri);
             let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
             let colors = gouraud_colors(inputs, tri);
             let [i0, i1, i2] = corners.vertices;
@@ -351,7 +351,7 @@ pub(crate) fn shade_sample(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Sam
     match ctx.settings.shading {
         Shading::Flat => chunk.flat_samples[(id & 0xffff) as usize],
         Shading::Gouraud => {
-            let corners = Corners::of(inputs, chunk, tri);
+            let corners = Corners::of(chunk, tri);
             let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
             let s = if tri.back_facing() && ctx.settings.two_sided {
                 &inputs.vertices.sample_back

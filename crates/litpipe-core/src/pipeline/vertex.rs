@@ -58,24 +58,18 @@ pub(crate) struct ObjectInfo {
     pub triangle_base: u32,
 }
 
-/// The frame's triangles: every object's, in submission order, with global vertex indices.
+/// The frame's triangles: every object's, in submission order; `objects` says where each
+/// object's vertices and triangles start.
 #[derive(Clone, Copy)]
 pub(crate) struct Triangles<'a> {
     pub scene: &'a Scene,
     pub objects: &'a [ObjectInfo],
-    /// The first object's triangles (most scenes have one object): a lookup without going
-    /// through the scene and the mesh.
-    first: &'a [[u32; 3]],
 }
 
 impl<'a> Triangles<'a> {
     /// The triangles of `scene`, whose objects went through the vertex stage into `objects`.
     pub fn new(scene: &'a Scene, objects: &'a [ObjectInfo]) -> Self {
-        Triangles {
-            scene,
-            objects,
-            first: scene.objects.first().map_or(&[], |o| o.mesh.triangles()),
-        }
+        Triangles { scene, objects }
     }
 
     /// How many triangles the frame has.
@@ -85,18 +79,6 @@ impl<'a> Triangles<'a> {
             .iter()
             .map(|o| o.mesh.triangles().len())
             .sum()
-    }
-
-    /// The vertex-stream indices of triangle `local` of object `object`.
-    #[inline]
-    pub fn corners(&self, object: u32, local: u32) -> [usize; 3] {
-        if object == 0 {
-            // The first object's vertices start at 0.
-            return self.first[local as usize].map(|i| i as usize);
-        }
-        let base = self.objects[object as usize].vertex_base as usize;
-        self.scene.objects[object as usize].mesh.triangles()[local as usize]
-            .map(|i| base + i as usize)
     }
 }
 
