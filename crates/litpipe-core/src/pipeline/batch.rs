@@ -1,30 +1,24 @@
 //! The illumination equation over arrays of points, at the frame's SIMD level: per vertex for
-//! Gouraud shading (stage 1) and per triangle for flat shading (stage 3).
+//! Gouraud shading (stage 1) and per triangle for flat shading (stage 3, with the centroids
+//! and face normals computed the same way).
 //!
 //! Every level evaluates [`illuminate_lanes`], the one equation, with the same operations per
 //! lane, so every level gives the same colours bit for bit; `SimdLevel::Scalar` goes one point
 //! at a time and is the reference.
 
+use super::setup::TriSetup;
+use super::vertex::ObjectInfo;
 use super::{FrameContext, SimdLevel};
-use crate::lanes::{Lanes, V3};
+use crate::lanes::{Lanes, Real, V3};
 use crate::lighting::{LaneMaterial, illuminate, illuminate_lanes};
 use crate::scene::Material;
 use glam::Vec3;
-
-/// Where each point's material comes from.
-#[derive(Clone, Copy)]
-pub(crate) enum Materials<'a> {
-    /// One material for every point.
-    One(&'a Material),
-    /// An index into `FrameContext::materials` per point.
-    PerPoint(&'a [u32]),
-}
 
 /// Writes the unclamped intensity at eye-space points `p` with unit normals `n` (times
 /// `sign`) into `out`; the three slices have the same length.
 pub(crate) fn illuminate_points(
     ctx: &FrameContext,
-    materials: Materials,
+    material: &Material,
     p: &[Vec3],
     n: &[Vec3],
     sign: f32,
@@ -34,24 +28,27 @@ pub(crate) fn illuminate_points(
     match ctx.simd {
         SimdLevel::Scalar => {
             for (k, out) in out.iter_mut().enumerate() {
-                let m = match materials {
-                    Materials::One(m) => m,
-                    Materials::PerPoint(ids) => &ctx.materials[ids[k] as usize],
-                };
-                *out = illuminate(p[k], sign * n[k], m, ctx.ambient, &ctx.lights, &ctx.model);
+                *out = illuminate(
+                    p[k],
+                    sign * n[k],
+                    material,
+                    ctx.ambient,
+                    &ctx.lights,
+                    &ctx.model,
+                );
             }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { points_avx512(ctx, materials, p, n, sign, out) }
+            unsafe { points_avx512(ctx, material, p, n, sign, out) }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2 => {
             // Safety: as above.
-            unsafe { points_avx2(ctx, materials, p, n, sign, out) }
+            unsafe { points_avx2(ctx, material, p, n, sign, out) }
         }
-        _ => points::<8>(ctx, materials, p, n, sign, out),
+        _ => points::<8>(ctx, material, p, n, sign, out),
     }
 }
 
@@ -59,42 +56,39 @@ pub(crate) fn illuminate_points(
 #[target_feature(enable = "avx512f")]
 fn points_avx512(
     ctx: &FrameContext,
-    materials: Materials,
+    material: &Material,
     p: &[Vec3],
     n: &[Vec3],
     sign: f32,
     out: &mut [Vec3],
 ) {
-    points::<16>(ctx, materials, p, n, sign, out)
+    points::<16>(ctx, material, p, n, sign, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn points_avx2(
     ctx: &FrameContext,
-    materials: Materials,
+    material: &Material,
     p: &[Vec3],
     n: &[Vec3],
     sign: f32,
     out: &mut [Vec3],
 ) {
-    points::<16>(ctx, materials, p, n, sign, out)
+    points::<16>(ctx, material, p, n, sign, out)
 }
 
 /// `N` points at a time; the last group repeats its last point in the unused lanes.
 #[inline(always)]
 fn points<const N: usize>(
     ctx: &FrameContext,
-    materials: Materials,
+    material: &Material,
     p: &[Vec3],
     n: &[Vec3],
     sign: f32,
     out: &mut [Vec3],
 ) {
-    let one = match materials {
-        Materials::One(m) => Some(material_splat::<N>(m)),
-        Materials::PerPoint(_) => None,
-    };
+    let m = material_splat::<N>(material);
     for base in (0..out.len()).step_by(N) {
         let len = (out.len() - base).min(N);
         let at = |i: usize| base + i.min(len - 1);
@@ -107,24 +101,10 @@ fn points<const N: usize>(
             }
             r
         };
-        let gathered;
-        let m = match (&one, materials) {
-            (Some(m), _) => m,
-            (None, Materials::PerPoint(ids)) => {
-                let ids: [u32; N] = std::array::from_fn(|i| ids[at(i)]);
-                gathered = if ids.iter().all(|&id| id == ids[0]) {
-                    material_splat::<N>(&ctx.materials[ids[0] as usize])
-                } else {
-                    material_gather::<N>(ctx, &ids)
-                };
-                &gathered
-            }
-            (None, Materials::One(_)) => unreachable!("splatted above"),
-        };
         let c = illuminate_lanes(
             gather(p, 1.0),
             gather(n, sign),
-            m,
+            &m,
             ctx.ambient,
             &ctx.lights,
             &ctx.model,
@@ -135,6 +115,127 @@ fn points<const N: usize>(
             *out = c.lane(lane);
         }
     }
+}
+
+/// Flat shading: each triangle's unclamped colour, the equation once at its centroid with its
+/// face normal `(B - A) x (C - A)` of the eye-space corners, unit length (flipped for mirrored
+/// objects and for back faces lit two-sided), into `out` (resized to `tris`). Every level runs
+/// [`flat_lanes`], with one lane for `SimdLevel::Scalar`.
+pub(crate) fn flat_colors(
+    ctx: &FrameContext,
+    tris: &[TriSetup],
+    objects: &[ObjectInfo],
+    eye_position: &[Vec3],
+    out: &mut Vec<Vec3>,
+) {
+    out.clear();
+    out.resize(tris.len(), Vec3::ZERO);
+    let f = FlatInputs {
+        ctx,
+        tris,
+        objects,
+        eye_position,
+    };
+    match ctx.simd {
+        SimdLevel::Scalar => flat_lanes::<1>(&f, out),
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { flat_avx512(&f, out) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { flat_avx2(&f, out) }
+        }
+        _ => flat_lanes::<8>(&f, out),
+    }
+}
+
+/// What [`flat_colors`] reads.
+struct FlatInputs<'a> {
+    ctx: &'a FrameContext,
+    tris: &'a [TriSetup],
+    objects: &'a [ObjectInfo],
+    eye_position: &'a [Vec3],
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn flat_avx512(f: &FlatInputs, out: &mut [Vec3]) {
+    flat_lanes::<16>(f, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn flat_avx2(f: &FlatInputs, out: &mut [Vec3]) {
+    flat_lanes::<16>(f, out)
+}
+
+/// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle.
+#[inline(always)]
+fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
+    let ctx = f.ctx;
+    let two_sided = ctx.settings.two_sided;
+    for base in (0..f.tris.len()).step_by(N) {
+        let len = (f.tris.len() - base).min(N);
+        let mut p = [V3::<Lanes<N>>::default(); 3];
+        let mut sign = Lanes::<N>([1.0; N]);
+        let mut ids = [0u32; N];
+        #[allow(clippy::needless_range_loop)] // Lane i of several arrays.
+        for i in 0..N {
+            let tri = &f.tris[base + i.min(len - 1)];
+            for (corner, &v) in p.iter_mut().zip(&tri.corners) {
+                let q = f.eye_position[v as usize];
+                (corner.x.0[i], corner.y.0[i], corner.z.0[i]) = (q.x, q.y, q.z);
+            }
+            let object = f.objects[tri.object as usize];
+            // (B - A) x (C - A) is the inverse-transpose normal up to the sign of the
+            // model-view determinant.
+            let flip = object.mirrored != (tri.back_facing() && two_sided);
+            sign.0[i] = if flip { -1.0 } else { 1.0 };
+            ids[i] = object.material;
+        }
+        let n = unit_or_zero(cross(p[1] - p[0], p[2] - p[0])) * sign;
+        let centroid = (p[0] + p[1] + p[2]) / Lanes::<N>::splat(3.0);
+        let m = if ids.iter().all(|&id| id == ids[0]) {
+            material_splat::<N>(&ctx.materials[ids[0] as usize])
+        } else {
+            material_gather::<N>(ctx, &ids)
+        };
+        let c = illuminate_lanes(
+            centroid,
+            n,
+            &m,
+            ctx.ambient,
+            &ctx.lights,
+            &ctx.model,
+            |_, _, _| {},
+        )
+        .total();
+        for (lane, out) in out[base..base + len].iter_mut().enumerate() {
+            *out = c.lane(lane);
+        }
+    }
+}
+
+/// `a x b` per lane, in glam's order of operations.
+#[inline(always)]
+fn cross<R: Real>(a: V3<R>, b: V3<R>) -> V3<R> {
+    V3 {
+        x: a.y * b.z - b.y * a.z,
+        y: a.z * b.x - b.z * a.x,
+        z: a.x * b.y - b.x * a.y,
+    }
+}
+
+/// `v` at unit length as glam's `normalize_or_zero` computes it: `v * (1 / |v|)` where that
+/// factor is positive and finite, zero elsewhere.
+#[inline(always)]
+fn unit_or_zero<R: Real>(v: V3<R>) -> V3<R> {
+    let rcp = R::splat(1.0) / v.dot(v).sqrt();
+    let factor = R::where_ge(R::splat(f32::MAX), rcp, R::where_positive(rcp, rcp));
+    v * factor
 }
 
 /// One material in every lane.

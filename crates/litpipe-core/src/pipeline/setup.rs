@@ -213,11 +213,6 @@ pub(crate) struct Chunk {
     pub flat_colors: Vec<Vec3>,
     /// Flat shading with term images: each triangle's terms, parallel to `tris`.
     pub flat_samples: Vec<Sample>,
-    /// Flat shading: centroids, face normals and materials, parallel to `tris`; kept to reuse
-    /// the memory.
-    flat_points: Vec<Vec3>,
-    flat_normals: Vec<Vec3>,
-    flat_materials: Vec<u32>,
     /// (tile, local triangle) pairs before sorting; kept to reuse the memory.
     pairs: Vec<(u32, u16)>,
 }
@@ -243,9 +238,6 @@ pub(crate) fn setup_chunk(
     out.clipped_bary.clear();
     out.flat_colors.clear();
     out.flat_samples.clear();
-    out.flat_points.clear();
-    out.flat_normals.clear();
-    out.flat_materials.clear();
     out.pairs.clear();
     let flat = ctx.settings.shading == Shading::Flat;
     let objects = triangles.objects;
@@ -314,37 +306,27 @@ pub(crate) fn setup_chunk(
                     out.tris.push(tri);
                 }
             }
-            if flat {
-                for k in before..out.tris.len() {
-                    let back_facing = out.tris[k].back_facing();
-                    let (centroid, normal) =
-                        flat_geometry(ctx, vertices, [i0, i1, i2], mirrored, back_facing);
-                    out.flat_points.push(centroid);
-                    out.flat_normals.push(normal);
-                    out.flat_materials.push(object.material);
-                }
-            }
         }
         t = end;
         o += 1;
     }
     if flat {
         // The equation once per triangle, with the face normal, at the centroid: many at a time.
-        out.flat_colors.resize(out.tris.len(), Vec3::ZERO);
-        batch::illuminate_points(
+        batch::flat_colors(
             ctx,
-            batch::Materials::PerPoint(&out.flat_materials),
-            &out.flat_points,
-            &out.flat_normals,
-            1.0,
+            &out.tris,
+            triangles.objects,
+            &vertices.eye_position,
             &mut out.flat_colors,
         );
         if ctx.terms {
-            for k in 0..out.tris.len() {
+            for tri in &out.tris {
+                let object = triangles.objects[tri.object as usize];
+                let (centroid, normal) = flat_geometry(ctx, vertices, tri, object.mirrored);
                 out.flat_samples.push(illuminate_sample(
-                    out.flat_points[k],
-                    out.flat_normals[k],
-                    &ctx.materials[out.flat_materials[k] as usize],
+                    centroid,
+                    normal,
+                    &ctx.materials[object.material as usize],
                     ctx.ambient,
                     &ctx.lights,
                     &ctx.model,
@@ -482,23 +464,19 @@ fn snap(v: f32) -> i32 {
     }
 }
 
-/// Flat shading: the centroid and the face normal of the eye-space triangle `corners`, where
-/// the equation is evaluated once per triangle.
+/// Flat shading with term images: the centroid and the face normal of `tri`'s eye-space
+/// corners, as `batch::flat_colors` computes them for the colour.
 fn flat_geometry(
     ctx: &FrameContext,
     vertices: &VertexStream,
-    corners: [usize; 3],
+    tri: &TriSetup,
     mirrored: bool,
-    back_facing: bool,
 ) -> (Vec3, Vec3) {
-    let p = corners.map(|i| vertices.eye_position[i]);
+    let p = tri.corners.map(|i| vertices.eye_position[i as usize]);
     // (B - A) x (C - A) of the eye-space corners is the inverse-transpose normal up to the sign
     // of the model-view determinant.
     let mut n = face_normal(p);
-    if mirrored {
-        n = -n;
-    }
-    if back_facing && ctx.settings.two_sided {
+    if mirrored != (tri.back_facing() && ctx.settings.two_sided) {
         n = -n;
     }
     ((p[0] + p[1] + p[2]) / 3.0, n)

@@ -182,7 +182,7 @@ pub(crate) fn run(
                         let end = start + out.len();
                         batch::illuminate_points(
                             ctx,
-                            batch::Materials::One(material),
+                            material,
                             &eye_p[start..end],
                             &eye_n[start..end],
                             sign,
