@@ -617,7 +617,12 @@ fn geometry_pass<const N: usize>(
     let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
     let width = (rect[2] - rect[0] + 1) as usize;
     let mut count = 0;
-    let mut cached: Option<(u32, TriGeometry, u32)> = None;
+    // A triangle's pixels lie on several rows, with other triangles' in between: a
+    // direct-mapped cache by id keeps each triangle's constants for its next row.
+    // Taken out of the G-buffer (no allocation) so that an entry can be borrowed while the
+    // G-buffer is written.
+    let mut cache = std::mem::take(&mut gb.cache);
+    cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
     let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
     let ctx = inputs.ctx;
     let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
@@ -637,14 +642,17 @@ fn geometry_pass<const N: usize>(
                 continue;
             }
             let run = row[k..].iter().take_while(|&&r| r == id).count();
-            let (_, g, material) = match cached {
-                Some(c) if c.0 == id => c,
-                _ => {
-                    let (chunk, tri) = inputs.lookup(id);
-                    let g = TriGeometry::new(inputs, chunk, tri);
-                    *cached.insert((id, g, material_of(inputs, tri)))
-                }
-            };
+            let slot = id as usize % CACHE;
+            if cache[slot].0 != id {
+                let (chunk, tri) = inputs.lookup(id);
+                cache[slot] = (
+                    id,
+                    TriGeometry::new(inputs, chunk, tri),
+                    material_of(inputs, tri),
+                );
+            }
+            let (_, g, material) = &cache[slot];
+            let material = *material;
             let dx0 = (rect[0] + k as i32 - g.weights.origin[0]) as f32;
             let dy = (y - g.weights.origin[1]) as f32;
             if run >= DIRECT_RUN {
@@ -659,7 +667,7 @@ fn geometry_pass<const N: usize>(
             } else {
                 for j in 0..run {
                     gb.stage
-                        .push(&g, dx0 + j as f32, dy, material, (start + k + j) as u16);
+                        .push(g, dx0 + j as f32, dy, material, (start + k + j) as u16);
                     if gb.stage.len == STAGE {
                         count = flush_stage::<N>(gb, count, perspective);
                     }
@@ -668,6 +676,7 @@ fn geometry_pass<const N: usize>(
             k += run;
         }
     }
+    gb.cache = cache;
     flush_stage::<N>(gb, count, perspective)
 }
 
@@ -823,8 +832,13 @@ impl Stage {
     }
 }
 
+/// Entries of the triangle cache of [`geometry_pass`].
+const CACHE: usize = 64;
+
 /// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`].
 pub(crate) struct GBuffer {
+    /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
+    cache: Vec<(u32, TriGeometry, u32)>,
     px: Vec<f32>,
     py: Vec<f32>,
     pz: Vec<f32>,
@@ -844,7 +858,20 @@ impl GBuffer {
     /// Room for a whole tile plus one padded group.
     pub fn new() -> Self {
         let n = (TILE * TILE) as usize + GROUP;
+        let unused = TriGeometry {
+            p: [Vec3::ZERO; 3],
+            n: [Vec3::ZERO; 3],
+            weights: WeightPlanes {
+                origin: [0, 0],
+                l0: Vec3::ZERO,
+                ldx: Vec3::ZERO,
+                ldy: Vec3::ZERO,
+                inv_w: Vec3::ZERO,
+                perspective: false,
+            },
+        };
         GBuffer {
+            cache: vec![(NO_TRIANGLE, unused, 0); CACHE],
             px: vec![0.0; n],
             py: vec![0.0; n],
             pz: vec![0.0; n],
