@@ -29,7 +29,7 @@ pub fn byte(v: f32) -> u8 {
 }
 
 /// Linear [`encode`] of `N` colours at once, each packed as `r | g << 8 | b << 16`: per channel
-/// [`byte`]`(`[`unit`]`(i))`, the same clamp, scale and truncation, with a conversion that
+/// [`byte`]`(`[`unit`](unit())`(i))`, the same clamp, scale and truncation, with a conversion that
 /// vectorises (`as u8` checks each lane for NaN and overflow).
 #[inline(always)]
 pub fn packed_lanes<const N: usize>(r: &[f32; N], g: &[f32; N], b: &[f32; N]) -> [u32; N] {
