@@ -82,8 +82,12 @@ fn rendering_again_into_the_same_frame_allocates_nothing() {
         near: 0.5,
         far: 50.0,
     };
-    for threads in [1, 2] {
-        let renderer = Renderer::new(threads).unwrap();
+    // Every renderer lives to the end: a dropped renderer's threads exit in the background,
+    // and their thread-local destructors (crossbeam's epoch) allocate while another frame is
+    // being counted.
+    let renderers = [Renderer::new(1).unwrap(), Renderer::new(2).unwrap()];
+    for renderer in &renderers {
+        let threads = renderer.threads();
         for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
             let s = scene(
                 settings(320, 240, shading),

@@ -101,19 +101,13 @@ fn points<const N: usize>(
             }
             r
         };
-        let c = illuminate_lanes(
+        light_into(
+            ctx,
             gather(p, 1.0),
             gather(n, sign),
             &m,
-            ctx.ambient,
-            &ctx.lights,
-            &ctx.model,
-            |_, _, _| {},
-        )
-        .total();
-        for (lane, out) in out[base..base + len].iter_mut().enumerate() {
-            *out = c.lane(lane);
-        }
+            &mut out[base..base + len],
+        );
     }
 }
 
@@ -203,19 +197,22 @@ fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
         } else {
             material_gather::<N>(ctx, &ids)
         };
-        let c = illuminate_lanes(
-            centroid,
-            n,
-            &m,
-            ctx.ambient,
-            &ctx.lights,
-            &ctx.model,
-            |_, _, _| {},
-        )
-        .total();
-        for (lane, out) in out[base..base + len].iter_mut().enumerate() {
-            *out = c.lane(lane);
-        }
+        light_into(ctx, centroid, n, &m, &mut out[base..base + len]);
+    }
+}
+
+/// The equation at `N` points; the first `out.len()` lanes go to `out`.
+#[inline(always)]
+fn light_into<const N: usize>(
+    ctx: &FrameContext,
+    p: V3<Lanes<N>>,
+    n: V3<Lanes<N>>,
+    m: &LaneMaterial<Lanes<N>>,
+    out: &mut [Vec3],
+) {
+    let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    for (lane, out) in out.iter_mut().enumerate() {
+        *out = c.lane(lane);
     }
 }
 
