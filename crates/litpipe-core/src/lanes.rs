@@ -1,11 +1,16 @@
-//! Numbers that are one pixel wide or eight pixels wide, so that the illumination equation is
-//! written once ([`crate::lighting`]) and evaluated either per pixel or eight pixels at a time.
+//! Numbers that are one pixel wide or many pixels wide, so that the illumination equation is
+//! written once ([`crate::lighting`]) and evaluated either per pixel or 8 or 16 pixels at a
+//! time.
 //!
-//! [`Real`] is implemented by `f32` and by [`F32x8`], eight lanes stored as an array whose
-//! operations are plain per-lane loops: inside a function compiled with AVX2 or AVX-512 LLVM
-//! turns each into one vector instruction. Every operation is the same IEEE operation per lane
-//! (no fused multiply-add, no approximate reciprocal), so an eight-wide evaluation gives
-//! bit-for-bit the result of eight scalar ones on every SIMD level.
+//! [`Real`] is implemented by `f32` and by [`Lanes<N>`] ([`F32x8`], [`F32x16`]), lanes stored as
+//! an array whose operations are plain per-lane loops: inside a function compiled with AVX2 or
+//! AVX-512 LLVM turns each into one or two vector instructions. Every operation is the same IEEE
+//! operation per lane (no fused multiply-add, no approximate reciprocal), so an `N`-wide
+//! evaluation gives bit-for-bit the result of `N` scalar ones on every SIMD level.
+//!
+//! A loop over lanes only vectorises if nothing in it stops LLVM: no `as` conversions that
+//! check for overflow, no branches that cannot become selects, and no closure or
+//! `array::from_fn` that is not inlined (it would be compiled without the target feature).
 
 use glam::Vec3;
 use std::ops::{Add, Div, Mul, Neg, Sub};
