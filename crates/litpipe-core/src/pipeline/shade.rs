@@ -661,7 +661,11 @@ fn geometry_pass<const N: usize>(
                     let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
                     let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
                     let pixel = (start + k + group) as u16;
-                    gb.put_lanes(count, &p, &n, material, |lane| pixel + lane as u16);
+                    let mut pixels = [0u16; N];
+                    for (lane, out) in pixels.iter_mut().enumerate() {
+                        *out = pixel + lane as u16;
+                    }
+                    gb.put_lanes(count, &p, &n, &[material; N], &pixels);
                     count += (run - group).min(N);
                 }
             } else {
@@ -706,7 +710,7 @@ fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: 
         let materials: [u32; N] = gb.stage.material[base..base + N]
             .try_into()
             .expect("N lanes");
-        gb.put_lanes_each(count, &p, &n, &materials, &pixels);
+        gb.put_lanes(count, &p, &n, &materials, &pixels);
         count += (len - base).min(N);
     }
     gb.stage.len = 0;
@@ -885,32 +889,9 @@ impl GBuffer {
         }
     }
 
-    /// Stores `N` pixels of one material from entry `i` on; lane `k` is pixel `pixel(k)`.
-    #[inline(always)]
-    fn put_lanes<const N: usize>(
-        &mut self,
-        i: usize,
-        p: &V3<Lanes<N>>,
-        n: &V3<Lanes<N>>,
-        material: u32,
-        pixel: impl Fn(usize) -> u16,
-    ) {
-        let lanes = i..i + N;
-        self.px[lanes.clone()].copy_from_slice(&p.x.0);
-        self.py[lanes.clone()].copy_from_slice(&p.y.0);
-        self.pz[lanes.clone()].copy_from_slice(&p.z.0);
-        self.nx[lanes.clone()].copy_from_slice(&n.x.0);
-        self.ny[lanes.clone()].copy_from_slice(&n.y.0);
-        self.nz[lanes.clone()].copy_from_slice(&n.z.0);
-        self.material[lanes.clone()].fill(material);
-        for (k, out) in self.pixel[lanes].iter_mut().enumerate() {
-            *out = pixel(k);
-        }
-    }
-
     /// Stores `N` pixels with their own materials and places from entry `i` on.
     #[inline(always)]
-    fn put_lanes_each<const N: usize>(
+    fn put_lanes<const N: usize>(
         &mut self,
         i: usize,
         p: &V3<Lanes<N>>,
