@@ -48,15 +48,7 @@ static ALLOCATOR: Counting = Counting;
 fn rendering_again_into_the_same_frame_allocates_nothing() {
     // More than one setup chunk (8192 triangles), a clipped triangle (the near plane cuts the
     // floor), two objects.
-    let sphere = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 1.0,
-            segments: 96,
-            rings: 64,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let sphere = smooth_sphere(1.0, 96, 64);
     let mut floor = object(
         Primitive::Plane {
             size: 40.0,

@@ -5,41 +5,16 @@
 mod common;
 use common::*;
 use litpipe::glam::Vec3;
-use litpipe::primitives::Primitive;
 use litpipe::scene::*;
 use litpipe::{Outputs, RenderError, Renderer};
 
 fn lit_scene(shading: Shading) -> Scene {
-    let mesh = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 1.0,
-            segments: 24,
-            rings: 12,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let mesh = smooth_sphere(1.0, 24, 12);
     let material = Material {
         emission: Vec3::new(0.05, 0.0, 0.02),
         ..Material::from_color(Vec3::new(0.7, 0.5, 0.3))
     };
-    let lights = vec![
-        Light {
-            kind: LightKind::Point {
-                position: Vec3::new(2.0, 2.0, 3.0),
-                attenuation: [1.0, 0.1, 0.02],
-            },
-            diffuse: Vec3::ONE,
-            specular: Vec3::ONE,
-        },
-        Light {
-            kind: LightKind::Directional {
-                direction: Vec3::new(1.0, -0.5, -1.0),
-            },
-            diffuse: Vec3::new(0.3, 0.3, 0.5),
-            specular: Vec3::splat(0.5),
-        },
-    ];
+    let lights = point_and_directional();
     let mut r = settings(96, 80, shading);
     r.cull = Cull::Back;
     scene(

@@ -155,15 +155,7 @@ fn gouraud_equals_phong_when_all_normals_agree() {
 
 #[test]
 fn flat_shading_is_constant_per_triangle_and_gouraud_is_continuous_across_edges() {
-    let mesh = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 1.0,
-            segments: 12,
-            rings: 6,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let mesh = smooth_sphere(1.0, 12, 6);
     let l = Vec3::new(-0.4, -0.5, -1.0);
     let flat = render_mesh(&mesh, Shading::Flat, l);
     let gouraud = render_mesh(&mesh, Shading::Gouraud, l);
@@ -274,15 +266,7 @@ fn culling_modes_select_faces() {
 
 #[test]
 fn images_are_identical_for_every_thread_count() {
-    let mesh = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 1.0,
-            segments: 64,
-            rings: 32,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let mesh = smooth_sphere(1.0, 64, 32);
     let light = Light {
         kind: LightKind::Point {
             position: Vec3::new(2.0, 2.0, 3.0),
@@ -317,15 +301,7 @@ fn images_are_identical_on_every_simd_level() {
     use litpipe::{Renderer, SimdLevel};
     // Two objects with different materials (so groups of eight mix materials), every light
     // kind, both specular models and viewers, two-sided lighting with culling off.
-    let sphere = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 0.7,
-            segments: 40,
-            rings: 20,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let sphere = smooth_sphere(0.7, 40, 20);
     let torus = litpipe::normals::apply(
         Primitive::Torus {
             radius: 0.8,
@@ -336,34 +312,18 @@ fn images_are_identical_on_every_simd_level() {
         .mesh(),
         litpipe::NormalMode::Angle,
     );
-    let lights = vec![
-        Light {
-            kind: LightKind::Point {
-                position: Vec3::new(2.0, 2.0, 3.0),
-                attenuation: [1.0, 0.1, 0.02],
-            },
-            diffuse: Vec3::ONE,
-            specular: Vec3::ONE,
+    let mut lights = point_and_directional();
+    lights.push(Light {
+        kind: LightKind::Spot {
+            position: Vec3::new(0.0, 0.0, 3.0),
+            direction: -Vec3::Z,
+            cutoff: 20.0,
+            exponent: 5.0,
+            attenuation: [1.0, 0.0, 0.05],
         },
-        Light {
-            kind: LightKind::Directional {
-                direction: Vec3::new(1.0, -0.5, -1.0),
-            },
-            diffuse: Vec3::new(0.3, 0.3, 0.5),
-            specular: Vec3::splat(0.5),
-        },
-        Light {
-            kind: LightKind::Spot {
-                position: Vec3::new(0.0, 0.0, 3.0),
-                direction: -Vec3::Z,
-                cutoff: 20.0,
-                exponent: 5.0,
-                attenuation: [1.0, 0.0, 0.05],
-            },
-            diffuse: Vec3::new(0.6, 0.2, 0.1),
-            specular: Vec3::ONE,
-        },
-    ];
+        diffuse: Vec3::new(0.6, 0.2, 0.1),
+        specular: Vec3::ONE,
+    });
     let mut torus_object = object(
         torus,
         Material {
@@ -443,15 +403,7 @@ fn images_are_identical_on_every_simd_level() {
 #[test]
 fn reused_frames_equal_fresh_ones() {
     use litpipe::{Frame, Renderer};
-    let mesh = litpipe::normals::apply(
-        Primitive::Sphere {
-            radius: 1.0,
-            segments: 16,
-            rings: 8,
-        }
-        .mesh(),
-        litpipe::NormalMode::Average,
-    );
+    let mesh = smooth_sphere(1.0, 16, 8);
     let light = Light {
         kind: LightKind::Directional {
             direction: Vec3::new(-1.0, -1.0, -1.0),

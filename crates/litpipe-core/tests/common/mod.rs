@@ -121,3 +121,37 @@ pub fn shiny() -> Material {
         ..Material::from_color(Vec3::new(0.2, 0.4, 0.9))
     }
 }
+
+/// A UV sphere with averaged vertex normals (the lecture's smooth-shading normals).
+pub fn smooth_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
+    litpipe::normals::apply(
+        litpipe::primitives::Primitive::Sphere {
+            radius,
+            segments,
+            rings,
+        }
+        .mesh(),
+        litpipe::NormalMode::Average,
+    )
+}
+
+/// An attenuated white point light up and to the right, and a dim bluish light at infinity.
+pub fn point_and_directional() -> Vec<Light> {
+    vec![
+        Light {
+            kind: LightKind::Point {
+                position: Vec3::new(2.0, 2.0, 3.0),
+                attenuation: [1.0, 0.1, 0.02],
+            },
+            diffuse: Vec3::ONE,
+            specular: Vec3::ONE,
+        },
+        Light {
+            kind: LightKind::Directional {
+                direction: Vec3::new(1.0, -0.5, -1.0),
+            },
+            diffuse: Vec3::new(0.3, 0.3, 0.5),
+            specular: Vec3::splat(0.5),
+        },
+    ]
+}
