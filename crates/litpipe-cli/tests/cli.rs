@@ -1,16 +1,10 @@
 //! The command line as a user meets it: exit status, one clear error line, no partial files.
 #![allow(clippy::needless_range_loop)] // Parallel arrays read clearest by index.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn litpipe(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litpipe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the litpipe binary runs")
-}
+use common::litpipe;
+use std::path::{Path, PathBuf};
 
 fn scenes() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes"))

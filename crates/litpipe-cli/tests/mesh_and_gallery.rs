@@ -1,15 +1,10 @@
 //! `litpipe mesh check`, `litpipe mesh fix` and `litpipe gallery` as a user meets them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn litpipe(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litpipe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the litpipe binary runs")
-}
+use common::litpipe;
+use std::path::PathBuf;
+use std::process::Output;
 
 fn gallery_scenes() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/gallery"))
