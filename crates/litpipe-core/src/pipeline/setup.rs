@@ -437,6 +437,19 @@ fn setup_triangle(
         | not_top_left(fixed[0], fixed[1]) << 2
         | u8::from(back_facing) << 3
         | swapped;
+    // A triangle whose box holds at most 2 x 2 pixel centres (most of a dense mesh's) is
+    // tested at each of them: one that covers none is dropped here, before it costs a
+    // set-up record, bin entries and a visit in the tile stage. The same test as the
+    // rasterizer's, so no covered pixel is lost.
+    if x1 - x0 <= 1 && y1 - y0 <= 1 {
+        let covers = |x: i32, y: i32| {
+            (0..3).all(|i| edges[i].at_pixel(x, y) - i64::from((flags >> i) & 1) >= 0)
+        };
+        let any = covers(x0, y0) || covers(x1, y0) || covers(x0, y1) || covers(x1, y1);
+        if !any {
+            return None;
+        }
+    }
     let inv_area2 = (1.0 / area2 as f64) as f32;
     Some(TriSetup {
         edges,
@@ -556,6 +569,64 @@ mod tests {
         }
         // Exactly one of the two owns a point on the edge.
         assert_ne!(Edge::is_top_left(p, q), Edge::is_top_left(q, p));
+    }
+
+    #[test]
+    fn small_triangles_are_kept_exactly_when_they_cover_a_pixel_centre() {
+        let viewport = Viewport::new(16, 16);
+        let vertex = |x: i32, y: i32| ScreenVertex {
+            xy: [x, y],
+            z: 0.5,
+            inv_w: 1.0,
+        };
+        let setup = |v: [ScreenVertex; 3]| {
+            setup_triangle(
+                [&v[0], &v[1], &v[2]],
+                &viewport,
+                false,
+                Cull::None,
+                (0, [0; 3]),
+            )
+        };
+        // Pixel (3, 4) has its centre at (3.5, 4.5), i.e. (896, 1152) in fixed point.
+        let (cx, cy) = (3 * 256 + 128, 4 * 256 + 128);
+        // Around the centre: kept, with its one pixel in the box.
+        let around = setup([
+            vertex(cx - 100, cy - 100),
+            vertex(cx + 100, cy - 100),
+            vertex(cx, cy + 100),
+        ]);
+        assert_eq!(around.map(|t| t.bbox()), Some([3, 4, 3, 4]));
+        // Its box holds only that pixel too, but the centre is on the far side of its long edge:
+        // dropped.
+        let beside = setup([
+            vertex(cx - 50, cy - 40),
+            vertex(cx - 50, cy + 60),
+            vertex(cx + 50, cy + 60),
+        ]);
+        assert_eq!(beside.map(|t| t.bbox()), None);
+
+        // A sliver whose 2 x 1 box holds two centres and whose area covers neither: dropped.
+        let sliver = setup([
+            vertex(cx - 50, cy - 20),
+            vertex(cx + 300, cy + 240),
+            vertex(cx + 300, cy + 250),
+        ]);
+        assert!(sliver.is_none());
+        // A centre on a top edge belongs to the triangle (top-left rule): kept.
+        let top = setup([
+            vertex(cx - 100, cy),
+            vertex(cx + 100, cy),
+            vertex(cx, cy + 100),
+        ]);
+        assert!(top.is_some());
+        // On a bottom edge it does not: dropped.
+        let bottom = setup([
+            vertex(cx - 100, cy),
+            vertex(cx, cy - 100),
+            vertex(cx + 100, cy),
+        ]);
+        assert!(bottom.is_none());
     }
 
     #[test]
