@@ -180,7 +180,8 @@ fn raster_tile_with(
                         }
                     }
                     for k in 0..depth.len() {
-                        let z = z_row + k as f32 * dzdx;
+                        // Through i32: a u64 to f32 conversion does not vectorise.
+                        let z = z_row + k as i32 as f32 * dzdx;
                         let closer = inside(k) & (z < depth[k]);
                         depth[k] = if closer { z } else { depth[k] };
                         ids[k] = if closer { id } else { ids[k] };
@@ -191,7 +192,7 @@ fn raster_tile_with(
                         buf.coverage[range].iter_mut().for_each(|c| *c += 1);
                     }
                     for j in 0..depth.len() {
-                        let z = z_row + (first + j) as f32 * dzdx;
+                        let z = z_row + (first + j) as i32 as f32 * dzdx;
                         let closer = z < depth[j];
                         depth[j] = if closer { z } else { depth[j] };
                         ids[j] = if closer { id } else { ids[j] };
