@@ -656,10 +656,11 @@ fn render_frame(
             let buf = &mut *guard;
             raster::raster_tile(ctx.simd, chunks, tile, rect, buf, outputs.coverage);
             shade::shade_tile(&inputs, rect, buf, &target, outputs);
+            // Counted in u32, which vectorises (a usize count does not, on baseline x86-64).
             buf.id
                 .iter()
-                .filter(|&&id| id != raster::NO_TRIANGLE)
-                .count()
+                .map(|&id| u32::from(id != raster::NO_TRIANGLE))
+                .sum::<u32>() as usize
         })
         .sum();
     frame.stats.pixels_shaded = shaded;

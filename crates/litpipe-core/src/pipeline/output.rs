@@ -46,6 +46,72 @@ pub fn packed_lanes<const N: usize>(r: &[f32; N], g: &[f32; N], b: &[f32; N]) ->
     packed
 }
 
+/// Fills `dst` (whole pixels of three bytes) with the colour `rgb`: 16 pixels (48 bytes, where
+/// the pattern repeats at word boundaries) at a time with wide stores, then 4, then one.
+#[inline]
+pub fn fill_rgb(dst: &mut [u8], rgb: [u8; 3]) {
+    debug_assert_eq!(dst.len() % 3, 0);
+    let [r, g, b] = rgb.map(u32::from);
+    // Four pixels as three little-endian words: r g b r | g b r g | b r g b.
+    let w = [
+        r | g << 8 | b << 16 | r << 24,
+        g | b << 8 | r << 16 | g << 24,
+        b | r << 8 | g << 16 | b << 24,
+    ];
+    let mut rest = dst;
+    if rest.len() >= 48 {
+        let mut sixteen = [0u8; 48];
+        #[allow(clippy::needless_range_loop)] // Indexed so that it unrolls.
+        for k in 0..12 {
+            sixteen[4 * k..4 * k + 4].copy_from_slice(&w[k % 3].to_le_bytes());
+        }
+        // Kept in memory, so that each copy is two wide loads and stores rather than twelve
+        // word stores from registers.
+        let sixteen: &[u8; 48] = std::hint::black_box(&sixteen);
+        let mut chunks = rest.chunks_exact_mut(48);
+        for chunk in &mut chunks {
+            let chunk: &mut [u8; 48] = chunk.try_into().expect("48 bytes");
+            *chunk = *sixteen;
+        }
+        rest = chunks.into_remainder();
+    }
+    let mut fours = rest.chunks_exact_mut(12);
+    for chunk in &mut fours {
+        chunk[0..4].copy_from_slice(&w[0].to_le_bytes());
+        chunk[4..8].copy_from_slice(&w[1].to_le_bytes());
+        chunk[8..12].copy_from_slice(&w[2].to_le_bytes());
+    }
+    for px in fours.into_remainder().chunks_exact_mut(3) {
+        px.copy_from_slice(&rgb);
+    }
+}
+
+/// Writes pixels packed as `r | g << 8 | b << 16` (see [`packed_lanes`]) as three bytes each:
+/// four pixels as three words at a time.
+#[inline]
+pub fn unpack_rgb(dst: &mut [u8], packed: &[u32]) {
+    debug_assert_eq!(dst.len(), 3 * packed.len());
+    let mut out = dst.chunks_exact_mut(12);
+    let mut src = packed.chunks_exact(4);
+    for (o, p) in (&mut out).zip(&mut src) {
+        let w = [
+            p[0] | p[1] << 24,
+            p[1] >> 8 | p[2] << 16,
+            p[2] >> 16 | p[3] << 8,
+        ];
+        o[0..4].copy_from_slice(&w[0].to_le_bytes());
+        o[4..8].copy_from_slice(&w[1].to_le_bytes());
+        o[8..12].copy_from_slice(&w[2].to_le_bytes());
+    }
+    for (o, p) in out
+        .into_remainder()
+        .chunks_exact_mut(3)
+        .zip(src.remainder())
+    {
+        o.copy_from_slice(&p.to_le_bytes()[..3]);
+    }
+}
+
 /// One channel: `round(255 * clamp(I, 0, 1))`, through the sRGB curve if asked.
 #[inline]
 pub fn encode_channel(i: f32, encoding: Encoding) -> u8 {
@@ -109,6 +175,30 @@ mod tests {
                     [want[0], want[1], want[2], 0],
                     "lane {k}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn fill_and_unpack_write_every_pixel_and_nothing_else() {
+        let rgb = [7, 130, 255];
+        for n in 0..70 {
+            // A sentinel byte on each side catches writes outside the slice.
+            let mut buf = vec![0xaa_u8; 3 * n + 2];
+            fill_rgb(&mut buf[1..=3 * n], rgb);
+            assert_eq!((buf[0], buf[3 * n + 1]), (0xaa, 0xaa), "n = {n}");
+            for (k, px) in buf[1..=3 * n].chunks_exact(3).enumerate() {
+                assert_eq!(px, rgb, "n = {n}, pixel {k}");
+            }
+
+            let packed: Vec<u32> = (0..n as u32)
+                .map(|k| 0x00_ff_ff_ff & (k * 0x01_03_05 + 9))
+                .collect();
+            let mut buf = vec![0xaa_u8; 3 * n + 2];
+            unpack_rgb(&mut buf[1..=3 * n], &packed);
+            assert_eq!((buf[0], buf[3 * n + 1]), (0xaa, 0xaa), "n = {n}");
+            for (px, p) in buf[1..=3 * n].chunks_exact(3).zip(&packed) {
+                assert_eq!(px, &p.to_le_bytes()[..3], "n = {n}");
             }
         }
     }

@@ -443,14 +443,7 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
     let background = super::output::encode(inputs.ctx.settings.background, encoding);
     let width = (rect[2] - rect[0] + 1) as usize;
-    // One tile row of background, copied wholesale over runs of uncovered pixels.
-    let mut background_row = [0u8; 3 * TILE as usize];
-    for px in background_row.chunks_exact_mut(3) {
-        px.copy_from_slice(&background);
-    }
-    // The last triangle seen and its encoded flat colour, or its Gouraud colours: neighbours
-    // mostly share triangles.
-    let mut last: (u32, [u8; 3]) = (NO_TRIANGLE, background);
+    // The last triangle seen and its Gouraud colours: neighbours mostly share triangles.
     let mut gouraud: Option<(u32, TriColors)> = None;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
@@ -460,35 +453,49 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
         let mut k = 0;
         while k < width {
-            if ids[k] == NO_TRIANGLE {
-                let run = ids[k..].iter().take_while(|&&id| id == NO_TRIANGLE).count();
-                row[3 * k..3 * (k + run)].copy_from_slice(&background_row[..3 * run]);
+            let id = ids[k];
+            if id == NO_TRIANGLE || flat {
+                // A run of pixels won by one triangle (flat: one colour) or by none.
+                let run = run_length(&ids[k..], id);
+                let out = &mut row[3 * k..3 * (k + run)];
+                if id == NO_TRIANGLE {
+                    super::output::fill_rgb(out, background);
+                } else {
+                    let chunk = &inputs.chunks[(id >> 16) as usize];
+                    let color = chunk.flat_colors[(id & 0xffff) as usize];
+                    super::output::fill_rgb(out, super::output::encode(color, encoding));
+                }
                 k += run;
                 continue;
             }
-            let id = ids[k];
-            let x = rect[0] + k as i32;
-            let bytes = if flat {
-                if id != last.0 {
-                    let color =
-                        inputs.chunks[(id >> 16) as usize].flat_colors[(id & 0xffff) as usize];
-                    last = (id, super::output::encode(color, encoding));
+            // Gouraud, a pixel at a time.
+            let colors = match gouraud {
+                Some(c) if c.0 == id => c.1,
+                _ => {
+                    let (chunk, tri) = inputs.lookup(id);
+                    gouraud.insert((id, TriColors::new(inputs, chunk, tri))).1
                 }
-                last.1
-            } else {
-                let colors = match gouraud {
-                    Some(c) if c.0 == id => c.1,
-                    _ => {
-                        let (chunk, tri) = inputs.lookup(id);
-                        gouraud.insert((id, TriColors::new(inputs, chunk, tri))).1
-                    }
-                };
-                super::output::encode(colors.at(x, y), encoding)
             };
-            row[3 * k..3 * k + 3].copy_from_slice(&bytes);
+            let x = rect[0] + k as i32;
+            row[3 * k..3 * k + 3]
+                .copy_from_slice(&super::output::encode(colors.at(x, y), encoding));
             k += 1;
         }
     }
+}
+
+/// How many entries from the start of `ids` equal `id`: eight at a time while they all do.
+#[inline(always)]
+fn run_length(ids: &[u32], id: u32) -> usize {
+    let mut n = 0;
+    for eight in ids.chunks_exact(8) {
+        // `fold` rather than `all`, which stops early and so does not vectorise.
+        if !eight.iter().fold(true, |same, &i| same & (i == id)) {
+            break;
+        }
+        n += 8;
+    }
+    n + ids[n..].iter().take_while(|&&i| i == id).count()
 }
 
 /// Writes the background colour over the whole of `rect`.
@@ -498,9 +505,7 @@ pub(crate) fn fill_background(inputs: &ShadeInputs, rect: Rect, target: &FrameTa
     let width = (rect[2] - rect[0] + 1) as usize;
     // One row built once and copied whole (a pixel's three bytes at a time is much slower).
     let mut pattern = [0u8; 3 * TILE as usize];
-    for px in pattern.chunks_exact_mut(3) {
-        px.copy_from_slice(&background);
-    }
+    super::output::fill_rgb(&mut pattern, background);
     for y in rect[1]..=rect[3] {
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
@@ -557,9 +562,7 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        for (out, &rgb) in row.chunks_exact_mut(3).zip(&gb.rgb[start..start + width]) {
-            out.copy_from_slice(&rgb.to_le_bytes()[..3]);
-        }
+        super::output::unpack_rgb(row, &gb.rgb[start..start + width]);
     }
 }
 
