@@ -33,8 +33,9 @@ impl TileBuffers {
     pub fn new() -> Self {
         let n = (TILE * TILE) as usize;
         TileBuffers {
-            depth: vec![f32::INFINITY; n],
-            id: vec![NO_TRIANGLE; n],
+            // A window of `WINDOW` pixels may start at any pixel of the tile.
+            depth: vec![f32::INFINITY; n + WINDOW],
+            id: vec![NO_TRIANGLE; n + WINDOW],
             coverage: vec![0; n],
             gbuffer: super::shade::GBuffer::new(),
         }
@@ -164,44 +165,57 @@ fn raster_tile_with(
                 if first >= end {
                     continue;
                 }
-                let range = start + first..start + end;
-                let depth = &mut buf.depth[range.clone()];
-                let ids = &mut buf.id[range.clone()];
-                // Branch-free loops, so that they vectorise: every pixel computes its depth, and
-                // the buffers take the new values where the tests pass.
-                if n <= SPAN_MIN {
+                if count_coverage {
                     let inside = |k: usize| {
                         let k = k as i32;
                         ((q[0] + a[0] * k) | (q[1] + a[1] * k) | (q[2] + a[2] * k)) >= 0
                     };
-                    if count_coverage {
-                        for (k, c) in buf.coverage[range].iter_mut().enumerate() {
-                            *c += u32::from(inside(k));
-                        }
+                    for (k, c) in buf.coverage[start + first..start + end]
+                        .iter_mut()
+                        .enumerate()
+                    {
+                        *c += u32::from(inside(first + k));
                     }
-                    for k in 0..depth.len() {
+                }
+                // Whole windows of `WINDOW` pixels, so that the loops below run only their
+                // vector bodies (a loop over the row's own length leaves its last pixels, or
+                // all of a short row's, to scalar code). Pixels past the row keep their
+                // values: the test is masked by `k < end`. Narrow rows also test each pixel
+                // against the edges.
+                let len = (end - first).next_multiple_of(WINDOW);
+                let range = start + first..start + first + len;
+                let depth = &mut buf.depth[range.clone()];
+                let ids = &mut buf.id[range];
+                let end = end as i32;
+                if n <= SPAN_MIN {
+                    for i in 0..len {
+                        let k = (first + i) as i32;
+                        // Wrapping: pixels past the row may overflow, and are masked.
+                        let e = |j: usize| q[j].wrapping_add(a[j].wrapping_mul(k));
+                        let inside = (k < end) & ((e(0) | e(1) | e(2)) >= 0);
                         // Through i32: a u64 to f32 conversion does not vectorise.
-                        let z = z_row + k as i32 as f32 * dzdx;
-                        let closer = inside(k) & (z < depth[k]);
-                        depth[k] = if closer { z } else { depth[k] };
-                        ids[k] = if closer { id } else { ids[k] };
+                        let z = z_row + k as f32 * dzdx;
+                        let closer = inside & (z < depth[i]);
+                        depth[i] = if closer { z } else { depth[i] };
+                        ids[i] = if closer { id } else { ids[i] };
                     }
                 } else {
-                    // Every pixel of the span is inside: only the depth test remains.
-                    if count_coverage {
-                        buf.coverage[range].iter_mut().for_each(|c| *c += 1);
-                    }
-                    for j in 0..depth.len() {
-                        let z = z_row + (first + j) as i32 as f32 * dzdx;
-                        let closer = z < depth[j];
-                        depth[j] = if closer { z } else { depth[j] };
-                        ids[j] = if closer { id } else { ids[j] };
+                    for i in 0..len {
+                        let k = (first + i) as i32;
+                        let z = z_row + k as f32 * dzdx;
+                        let closer = (k < end) & (z < depth[i]);
+                        depth[i] = if closer { z } else { depth[i] };
+                        ids[i] = if closer { id } else { ids[i] };
                     }
                 }
             }
         }
     }
 }
+
+/// Pixels of a row the rasterizer tests and writes at once; the tile buffers have this many
+/// entries of padding.
+const WINDOW: usize = 16;
 
 /// How many triangles ahead [`raster_tile`] prefetches.
 const PREFETCH_AHEAD: usize = 8;
