@@ -46,40 +46,33 @@ pub fn packed_lanes<const N: usize>(r: &[f32; N], g: &[f32; N], b: &[f32; N]) ->
     packed
 }
 
-/// Fills `dst` (whole pixels of three bytes) with the colour `rgb`: 16 pixels (48 bytes, where
-/// the pattern repeats at word boundaries) at a time with wide stores, then 4, then one.
+/// Fills `dst` (whole pixels of three bytes) with the colour `rgb`: eight pixels as three
+/// 8-byte words at a time (the pattern repeats every 24 bytes), then four as three 4-byte
+/// words, then one. Straight from registers: a pattern built in memory by narrow stores and
+/// loaded back wide would stall.
 #[inline]
 pub fn fill_rgb(dst: &mut [u8], rgb: [u8; 3]) {
     debug_assert_eq!(dst.len() % 3, 0);
-    let [r, g, b] = rgb.map(u32::from);
-    // Four pixels as three little-endian words: r g b r | g b r g | b r g b.
-    let w = [
-        r | g << 8 | b << 16 | r << 24,
-        g | b << 8 | r << 16 | g << 24,
-        b | r << 8 | g << 16 | b << 24,
-    ];
-    let mut rest = dst;
-    if rest.len() >= 48 {
-        let mut sixteen = [0u8; 48];
-        #[allow(clippy::needless_range_loop)] // Indexed so that it unrolls.
-        for k in 0..12 {
-            sixteen[4 * k..4 * k + 4].copy_from_slice(&w[k % 3].to_le_bytes());
-        }
-        // Kept in memory, so that each copy is two wide loads and stores rather than twelve
-        // word stores from registers.
-        let sixteen: &[u8; 48] = std::hint::black_box(&sixteen);
-        let mut chunks = rest.chunks_exact_mut(48);
-        for chunk in &mut chunks {
-            let chunk: &mut [u8; 48] = chunk.try_into().expect("48 bytes");
-            *chunk = *sixteen;
-        }
-        rest = chunks.into_remainder();
+    let [r, g, b] = rgb.map(u64::from);
+    // The pattern from each of its three phases: r g b r g b r g | b r g b r g b r | g b r ...
+    let phase = |a: u64, b: u64, c: u64| {
+        let p = a | b << 8 | c << 16;
+        p | p << 24 | p << 48
+    };
+    let words = [phase(r, g, b), phase(b, r, g), phase(g, b, r)];
+    let mut eights = dst.chunks_exact_mut(24);
+    for chunk in &mut eights {
+        chunk[0..8].copy_from_slice(&words[0].to_le_bytes());
+        chunk[8..16].copy_from_slice(&words[1].to_le_bytes());
+        chunk[16..24].copy_from_slice(&words[2].to_le_bytes());
     }
+    let rest = eights.into_remainder();
     let mut fours = rest.chunks_exact_mut(12);
     for chunk in &mut fours {
-        chunk[0..4].copy_from_slice(&w[0].to_le_bytes());
-        chunk[4..8].copy_from_slice(&w[1].to_le_bytes());
-        chunk[8..12].copy_from_slice(&w[2].to_le_bytes());
+        // Bytes 0-3, 4-7 and 8-11 of the pattern: the phases 0, 1 and 2 of four bytes.
+        chunk[0..4].copy_from_slice(&(words[0] as u32).to_le_bytes());
+        chunk[4..8].copy_from_slice(&(words[2] as u32).to_le_bytes());
+        chunk[8..12].copy_from_slice(&(words[1] as u32).to_le_bytes());
     }
     for px in fours.into_remainder().chunks_exact_mut(3) {
         px.copy_from_slice(&rgb);
