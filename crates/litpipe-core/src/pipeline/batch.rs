@@ -53,7 +53,7 @@ pub(crate) fn illuminate_points(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
 fn points_avx512(
     ctx: &FrameContext,
     material: &Material,
@@ -66,7 +66,7 @@ fn points_avx512(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 fn points_avx2(
     ctx: &FrameContext,
     material: &Material,
@@ -155,13 +155,13 @@ struct FlatInputs<'a> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
 fn flat_avx512(f: &FlatInputs, out: &mut [Vec3]) {
     flat_lanes::<16>(f, out)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 fn flat_avx2(f: &FlatInputs, out: &mut [Vec3]) {
     flat_lanes::<16>(f, out)
 }

@@ -34,11 +34,23 @@ pub enum SimdLevel {
     Scalar,
     /// Eight at a time in portable code (SSE2 on x86-64).
     Lanes8,
-    /// Sixteen at a time compiled for AVX2: two 8-wide registers per value, which gives the
-    /// long dependency chains of `pow` twice the independent work.
+    /// Sixteen at a time compiled for AVX2 (with FMA, BMI1/2, LZCNT and POPCNT, as every
+    /// AVX2 CPU has; no multiply and add is fused, which would change results): two 8-wide
+    /// registers per value, which gives the long dependency chains of `pow` twice the
+    /// independent work.
     Avx2,
-    /// Sixteen at a time compiled for AVX-512.
+    /// Sixteen at a time compiled for AVX-512 F, VL, BW and DQ (Skylake-SP and later): the
+    /// last three give masked and narrow-integer forms, which the G-buffer's `u16` pixel
+    /// indices and masked stores use.
     Avx512,
+}
+
+/// The bit-manipulation extensions every CPU with AVX2 has (Haswell and later), which the
+/// AVX2 and AVX-512 functions are also compiled with.
+#[cfg(target_arch = "x86_64")]
+fn x86_bit_features() -> bool {
+    use std::arch::is_x86_feature_detected as has;
+    has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt")
 }
 
 impl SimdLevel {
@@ -55,9 +67,19 @@ impl SimdLevel {
         match self {
             SimdLevel::Scalar | SimdLevel::Lanes8 => true,
             #[cfg(target_arch = "x86_64")]
-            SimdLevel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            SimdLevel::Avx2 => {
+                use std::arch::is_x86_feature_detected as has;
+                has!("avx2") && has!("fma") && x86_bit_features()
+            }
             #[cfg(target_arch = "x86_64")]
-            SimdLevel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            SimdLevel::Avx512 => {
+                use std::arch::is_x86_feature_detected as has;
+                has!("avx512f")
+                    && has!("avx512vl")
+                    && has!("avx512bw")
+                    && has!("avx512dq")
+                    && x86_bit_features()
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }

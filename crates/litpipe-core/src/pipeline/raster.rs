@@ -72,7 +72,7 @@ pub(crate) fn raster_tile(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 fn raster_tile_avx2(
     chunks: &[Chunk],
     tile: usize,
@@ -84,7 +84,7 @@ fn raster_tile_avx2(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
 fn raster_tile_avx512(
     chunks: &[Chunk],
     tile: usize,

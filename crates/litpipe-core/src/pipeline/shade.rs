@@ -590,13 +590,13 @@ fn geometry_dispatch(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 fn geometry_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
     geometry_pass::<16>(inputs, rect, ids, gb)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
 fn geometry_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
     geometry_pass::<16>(inputs, rect, ids, gb)
 }
@@ -738,13 +738,13 @@ fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: 
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 fn light_groups_avx2(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     light_groups::<16>(gb, count, ctx)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
 fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     light_groups::<16>(gb, count, ctx)
 }
