@@ -50,6 +50,9 @@ pub trait Real:
     fn where_positive(c: Self, a: Self) -> Self;
     /// `a` where `x >= y`, else 0, per lane.
     fn where_ge(x: Self, y: Self, a: Self) -> Self;
+    /// Whether any lane is `> 0` (NaN is not): for skipping work whose result would be
+    /// exactly zero in every lane.
+    fn any_positive(self) -> bool;
 }
 
 impl Real for f32 {
@@ -76,6 +79,10 @@ impl Real for f32 {
     #[inline(always)]
     fn where_ge(x: Self, y: Self, a: Self) -> Self {
         if x >= y { a } else { 0.0 }
+    }
+    #[inline(always)]
+    fn any_positive(self) -> bool {
+        self > 0.0
     }
 }
 
@@ -143,6 +150,11 @@ impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn where_ge(x: Self, y: Self, a: Self) -> Self {
         lanes!(|i| if x.0[i] >= y.0[i] { a.0[i] } else { 0.0 })
+    }
+    #[inline(always)]
+    fn any_positive(self) -> bool {
+        // `fold` rather than `any`, which stops early and so does not vectorise.
+        self.0.iter().fold(false, |any, &v| any | (v > 0.0))
     }
 }
 

@@ -331,6 +331,12 @@ pub fn illuminate_lanes<R: Real>(
         // contract the specular term is 0 there too, so `lit` masks both.
         let n_dot_l = n.dot(l);
         let lit = R::where_positive(present, n_dot_l);
+        if !lit.any_positive() {
+            // Unlit in every lane: both terms are exactly 0 (and adding +0 changes no sum,
+            // which starts at +0 and only grows), so the rest is skipped.
+            per_light(i, V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO));
+            continue;
+        }
         let diffuse = where_positive(
             lit,
             m.diffuse_color * V3::splat(light.diffuse) * (f_att * spot * m.kd * n_dot_l),
@@ -343,12 +349,20 @@ pub fn illuminate_lanes<R: Real>(
             SpecularModel::Blinn => n.dot((l + v).normalize_or_zero()),
         };
         let specular_att = if model.attenuate_specular { f_att } else { one };
-        let specular = where_positive(
-            lit,
-            m.specular_color
-                * V3::splat(light.specular)
-                * (specular_att * spot * m.ks * cos_alpha.max(zero).powf(m.shininess)),
-        );
+        let x = cos_alpha.max(zero);
+        // `x^n` is exactly 0 where `x = 0` and `n > 0`; where that holds in every lane the
+        // term is 0 and `pow`, the longest part of the equation, is skipped.
+        let specular =
+            if x.any_positive() || R::where_positive(one - m.shininess, one).any_positive() {
+                where_positive(
+                    lit,
+                    m.specular_color
+                        * V3::splat(light.specular)
+                        * (specular_att * spot * m.ks * x.powf(m.shininess)),
+                )
+            } else {
+                V3::splat(Vec3::ZERO)
+            };
 
         per_light(i, diffuse, specular);
         terms.diffuse = terms.diffuse + diffuse;

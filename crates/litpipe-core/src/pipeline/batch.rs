@@ -192,7 +192,7 @@ fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
         }
         let n = unit_or_zero(cross(p[1] - p[0], p[2] - p[0])) * sign;
         let centroid = (p[0] + p[1] + p[2]) / Lanes::<N>::splat(3.0);
-        let m = if ids.iter().all(|&id| id == ids[0]) {
+        let m = if ids.iter().fold(true, |same, &id| same & (id == ids[0])) {
             material_splat::<N>(&ctx.materials[ids[0] as usize])
         } else {
             material_gather::<N>(ctx, &ids)

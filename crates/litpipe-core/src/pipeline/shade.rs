@@ -767,7 +767,7 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
             z: load(&gb.nz),
         };
         let mats = &gb.material[base..base + N];
-        let m = if mats.iter().all(|&m| m == mats[0]) {
+        let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
             material_splat(&ctx.materials[mats[0] as usize])
         } else {
             material_gather(ctx, mats)
