@@ -280,8 +280,9 @@ pub(crate) fn setup_chunk(
                     out.tris.push(tri);
                 }
             } else {
-                let c = &vertices.clip;
-                let clipped = clip::clip_triangle([c[i0], c[i1], c[i2]], codes, viewport.guard);
+                let positions = triangles.scene.objects[o].mesh.positions();
+                let c = corners.map(|i| object.clip(positions[i as usize]));
+                let clipped = clip::clip_triangle(c, codes, viewport.guard);
                 for corners in clipped.triangles() {
                     let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
                     let [Some(a), Some(b), Some(c)] = projected else {

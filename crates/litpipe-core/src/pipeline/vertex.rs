@@ -13,7 +13,7 @@ use super::FrameContext;
 use super::batch;
 use crate::lighting::{Sample, illuminate_sample};
 use crate::scene::{Scene, Shading};
-use glam::{Mat3, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 /// Vertices processed per parallel task. Fixed, so the work split never depends on the
@@ -23,8 +23,6 @@ const VERTEX_CHUNK: usize = 4096;
 /// The transformed vertices of every object, one entry per vertex, in object order.
 #[derive(Debug, Default)]
 pub(crate) struct VertexStream {
-    /// Clip-space positions.
-    pub clip: Vec<Vec4>,
     /// The planes each clip-space position is outside of (`clip::outcode`).
     pub outcode: Vec<u8>,
     /// Screen positions of the vertices with outcode 0 (`setup::project`); unused otherwise.
@@ -56,6 +54,19 @@ pub(crate) struct ObjectInfo {
     pub vertex_base: u32,
     /// Where the object's triangles start in the frame's sequence of triangles.
     pub triangle_base: u32,
+    /// `clip_from_eye * eye_from_world * world_from_model`. Clip-space positions are not
+    /// stored (they would be 16 bytes a vertex, written and mostly never read): the few
+    /// triangles that need clipping compute their corners' again with [`ObjectInfo::clip`].
+    pub clip_from_model: Mat4,
+}
+
+impl ObjectInfo {
+    /// The clip-space position of model-space point `p`: the same operations as the vertex
+    /// stage's, so the same bits.
+    #[inline]
+    pub fn clip(&self, p: Vec3) -> Vec4 {
+        self.clip_from_model * p.extend(1.0)
+    }
 }
 
 /// The frame's triangles: every object's, in submission order; `objects` says where each
@@ -96,7 +107,6 @@ pub(crate) fn run(
     let with_normals = ctx.settings.shading != Shading::Flat;
 
     // Every entry is overwritten below, so the buffers are only resized, never cleared.
-    vertices.clip.resize(n_vertices, Vec4::ZERO);
     vertices.outcode.resize(n_vertices, 0);
     vertices.screen.resize(n_vertices, Default::default());
     vertices.eye_position.resize(n_vertices, Vec3::ZERO);
@@ -129,25 +139,25 @@ pub(crate) fn run(
             mirrored,
             vertex_base: base as u32,
             triangle_base: triangle_base as u32,
+            clip_from_model,
         });
+        let info = objects[objects.len() - 1];
         let material = &ctx.materials[object_index];
 
         let range = base..base + n;
         let positions = mesh.positions();
         let normals = mesh.normals();
-        vertices.clip[range.clone()]
+        vertices.outcode[range.clone()]
             .par_chunks_mut(VERTEX_CHUNK)
-            .zip(vertices.outcode[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.screen[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .zip(vertices.eye_position[range.clone()].par_chunks_mut(VERTEX_CHUNK))
             .enumerate()
-            .for_each(|(chunk, (((clip, code), screen), eye_p))| {
+            .for_each(|(chunk, ((code, screen), eye_p))| {
                 let start = chunk * VERTEX_CHUNK;
-                let positions = &positions[start..start + clip.len()];
-                for k in 0..clip.len() {
+                let positions = &positions[start..start + code.len()];
+                for k in 0..code.len() {
                     let p = positions[k];
-                    let c = clip_from_model * p.extend(1.0);
-                    clip[k] = c;
+                    let c = info.clip(p);
                     // Once per vertex rather than once per triangle corner.
                     code[k] = super::clip::outcode(c, viewport.guard);
                     if code[k] == 0 {
