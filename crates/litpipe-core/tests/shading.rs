@@ -347,21 +347,65 @@ fn images_are_identical_on_every_simd_level() {
         translate: Vec3::new(-0.75, -0.6, -1.0),
     };
     // Phong evaluates the equation per pixel, Gouraud per vertex, flat per triangle: each at
-    // the renderer's SIMD level.
+    // the renderer's SIMD level. Pixels interpolate through 1/w under a perspective camera
+    // (or in screen space, the lecture's artifact), and with w = 1 under an orthographic one.
+    let perspective = Camera {
+        eye: Vec3::new(0.4, 0.3, 3.2),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        projection: Projection::Perspective { fov_y: 50.0 },
+        near: 0.5,
+        far: 20.0,
+    };
+    let (ortho, perspective_correct, screen) = (
+        None,
+        Some(Interpolation::Perspective),
+        Some(Interpolation::Screen),
+    );
     let cases = [
-        (Shading::Phong, SpecularModel::Phong, Viewer::Local),
-        (Shading::Phong, SpecularModel::Blinn, Viewer::Infinite),
-        (Shading::Gouraud, SpecularModel::Phong, Viewer::Local),
-        (Shading::Flat, SpecularModel::Blinn, Viewer::Local),
+        (Shading::Phong, SpecularModel::Phong, Viewer::Local, ortho),
+        (
+            Shading::Phong,
+            SpecularModel::Blinn,
+            Viewer::Infinite,
+            ortho,
+        ),
+        (
+            Shading::Phong,
+            SpecularModel::Phong,
+            Viewer::Local,
+            perspective_correct,
+        ),
+        (Shading::Gouraud, SpecularModel::Phong, Viewer::Local, ortho),
+        (
+            Shading::Gouraud,
+            SpecularModel::Blinn,
+            Viewer::Local,
+            perspective_correct,
+        ),
+        (
+            Shading::Gouraud,
+            SpecularModel::Phong,
+            Viewer::Local,
+            screen,
+        ),
+        (Shading::Flat, SpecularModel::Blinn, Viewer::Local, ortho),
     ];
-    for (shading, specular, viewer) in cases {
+    for (shading, specular, viewer, interpolation) in cases {
         let mut r = settings(199, 143, shading);
         r.specular = specular;
         r.viewer = viewer;
         r.two_sided = true;
+        let camera = match interpolation {
+            None => ortho_camera(2.4),
+            Some(mode) => {
+                r.interpolation = mode;
+                perspective
+            }
+        };
         let s = scene(
             r,
-            ortho_camera(2.4),
+            camera,
             vec![
                 object(sphere.clone(), shiny()),
                 torus_object.clone(),
@@ -389,12 +433,14 @@ fn images_are_identical_on_every_simd_level() {
                 .count();
             assert_eq!(
                 differing, 0,
-                "bytes that differ at {level:?} with {shading:?}, {specular:?}, {viewer:?}"
+                "bytes that differ at {level:?} with {shading:?}, {specular:?}, {viewer:?}, \
+                 {interpolation:?}"
             );
             let frame_linear = renderer.render_with(&s, linear).unwrap().linear;
             assert!(
                 frame_linear == reference_linear,
-                "linear output of {level:?} with {shading:?}, {specular:?}, {viewer:?}"
+                "linear output of {level:?} with {shading:?}, {specular:?}, {viewer:?}, \
+                 {interpolation:?}"
             );
         }
     }

@@ -205,12 +205,8 @@ impl TriGeometry {
     /// The triangle's constants in every lane.
     #[inline(always)]
     fn splat<R: Real>(&self) -> LaneTriangle<R> {
-        let w = &self.weights;
         LaneTriangle {
-            l0: V3::splat(w.l0),
-            ldx: V3::splat(w.ldx),
-            ldy: V3::splat(w.ldy),
-            inv_w: V3::splat(w.inv_w),
+            w: self.weights.splat(),
             p: [
                 V3::splat(self.p[0]),
                 V3::splat(self.p[1]),
@@ -225,25 +221,23 @@ impl TriGeometry {
     }
 }
 
-/// A triangle's interpolation constants per lane (see [`TriGeometry`]): the weights at its
-/// bounding box's corner, their steps in x and y, `1 / w` at its corners, and the corners'
-/// positions and normals. Each lane may hold a different triangle.
-struct LaneTriangle<R> {
+/// A triangle's weight planes per lane (see [`WeightPlanes`]): the weights at its bounding
+/// box's corner, their steps in x and y, and `1 / w` at its corners. Each lane may hold a
+/// different triangle.
+struct LaneWeights<R> {
     l0: V3<R>,
     ldx: V3<R>,
     ldy: V3<R>,
     inv_w: V3<R>,
-    p: [V3<R>; 3],
-    n: [V3<R>; 3],
 }
 
-impl<R: Real> LaneTriangle<R> {
-    /// The eye-space position and unit shading normal at offsets `dx, dy` from the bounding
-    /// box's corner, one pixel per lane; every lane does the same operations as one lane.
+impl<R: Real> LaneWeights<R> {
+    /// The weights of the triangle's vertices at offsets `dx, dy` from the bounding box's
+    /// corner, one pixel per lane: the operations of [`WeightPlanes::at`] in its order.
     #[inline(always)]
-    fn at(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
+    fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
         let l = self.l0 + self.ldx * dx + self.ldy * dy;
-        let b = if perspective {
+        if perspective {
             let q = l * self.inv_w;
             let sum = q.x + q.y + q.z;
             V3 {
@@ -253,8 +247,80 @@ impl<R: Real> LaneTriangle<R> {
             }
         } else {
             l
-        };
+        }
+    }
+}
+
+/// Weight planes from fields `base..base + 12` of the stage, lanes `at..at + N`.
+#[inline(always)]
+fn staged_weights<const N: usize>(
+    fields: &[[f32; STAGE]; 32],
+    base: usize,
+    at: usize,
+) -> LaneWeights<Lanes<N>> {
+    let v3 = |i: usize| staged_v3::<N>(fields, base + i, at);
+    LaneWeights {
+        l0: v3(0),
+        ldx: v3(3),
+        ldy: v3(6),
+        inv_w: v3(9),
+    }
+}
+
+impl WeightPlanes {
+    /// The planes in every lane.
+    #[inline(always)]
+    fn splat<R: Real>(&self) -> LaneWeights<R> {
+        LaneWeights {
+            l0: V3::splat(self.l0),
+            ldx: V3::splat(self.ldx),
+            ldy: V3::splat(self.ldy),
+            inv_w: V3::splat(self.inv_w),
+        }
+    }
+}
+
+/// Three staged fields from `i` on as a vector of lanes `at..at + N`.
+#[inline(always)]
+fn staged_v3<const N: usize>(fields: &[[f32; STAGE]; 32], i: usize, at: usize) -> V3<Lanes<N>> {
+    let lanes = |i: usize| Lanes::<N>(fields[i][at..at + N].try_into().expect("N lanes"));
+    V3 {
+        x: lanes(i),
+        y: lanes(i + 1),
+        z: lanes(i + 2),
+    }
+}
+
+/// A triangle's interpolation constants per lane (see [`TriGeometry`]): its weight planes and
+/// the corners' positions and normals. Each lane may hold a different triangle.
+struct LaneTriangle<R> {
+    w: LaneWeights<R>,
+    p: [V3<R>; 3],
+    n: [V3<R>; 3],
+}
+
+impl<R: Real> LaneTriangle<R> {
+    /// The eye-space position and unit shading normal at offsets `dx, dy` from the bounding
+    /// box's corner, one pixel per lane; every lane does the same operations as one lane.
+    #[inline(always)]
+    fn at(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
+        let b = self.w.at(dx, dy, perspective);
         (mix(&self.p, &b), mix(&self.n, &b).normalize_or_zero())
+    }
+}
+
+/// Gouraud: a triangle's weight planes and the corners' colours per lane (see [`TriColors`]).
+struct LaneColors<R> {
+    w: LaneWeights<R>,
+    c: [V3<R>; 3],
+}
+
+impl<R: Real> LaneColors<R> {
+    /// The unclamped colour at offsets `dx, dy` from the bounding box's corner, one pixel per
+    /// lane: the operations of [`TriColors::at`] in its order.
+    #[inline(always)]
+    fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
+        mix(&self.c, &self.w.at(dx, dy, perspective))
     }
 }
 
@@ -431,9 +497,12 @@ pub(crate) fn shade_tile(
 /// written straight into the frame's rows; background pixels are a copy, flat-shaded pixels
 /// the triangle's colour encoded once.
 fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
-    if inputs.ctx.settings.shading == Shading::Phong && inputs.ctx.simd != SimdLevel::Scalar {
-        shade_tile_lanes(inputs, rect, buf, target);
-        return;
+    if inputs.ctx.simd != SimdLevel::Scalar {
+        match inputs.ctx.settings.shading {
+            Shading::Phong => return shade_tile_lanes(inputs, rect, buf, target),
+            Shading::Gouraud => return shade_tile_gouraud_lanes(inputs, rect, buf, target),
+            Shading::Flat => {}
+        }
     }
     let encoding = inputs.ctx.settings.encoding;
     let flat = inputs.ctx.settings.shading == Shading::Flat;
@@ -543,7 +612,6 @@ fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, tar
 /// [`LaneTriangle::at`] as [`geometry`], pass 2 the same equation with the same operations per lane.
 fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
     let ctx = inputs.ctx;
-    let width = (rect[2] - rect[0] + 1) as usize;
     let gb = &mut buf.gbuffer;
     // Pass 1: geometry of the visible pixels.
     let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, gb);
@@ -557,12 +625,165 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     light_groups_dispatch(ctx.simd, gb, count, ctx);
     // Pass 3: the tile's bytes (background from pass 1, shaded pixels from pass 2) into the
     // frame's rows.
+    write_rows(rect, &gb.rgb, target);
+}
+
+/// Writes a tile's packed colours, `y * TILE + x`, into the frame's rows.
+fn write_rows(rect: Rect, rgb: &[u32], target: &FrameTarget) {
+    let width = (rect[2] - rect[0] + 1) as usize;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
-        super::output::unpack_rgb(row, &gb.rgb[start..start + width]);
+        super::output::unpack_rgb(row, &rgb[start..start + width]);
+    }
+}
+
+/// Gouraud shading many pixels at a time: pass 1 interpolates every visible pixel's vertex
+/// colours and encodes them into the tile's bytes, pass 2 writes the rows. Bit-identical to
+/// the pixel-at-a-time path ([`TriColors::at`]): [`LaneColors::at`] does its operations in
+/// its order per lane.
+fn shade_tile_gouraud_lanes(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    buf: &mut TileBuffers,
+    target: &FrameTarget,
+) {
+    let gb = &mut buf.gbuffer;
+    match inputs.ctx.simd {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { gouraud_pass_avx512(inputs, rect, &buf.id, gb) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { gouraud_pass_avx2(inputs, rect, &buf.id, gb) }
+        }
+        _ => gouraud_pass::<8>(inputs, rect, &buf.id, gb),
+    }
+    write_rows(rect, &gb.rgb, target);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn gouraud_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
+    gouraud_pass::<16>(inputs, rect, ids, gb)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
+fn gouraud_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
+    gouraud_pass::<16>(inputs, rect, ids, gb)
+}
+
+/// Pass 1 of [`shade_tile_gouraud_lanes`], organised like [`geometry_pass`]: runs of at least
+/// [`DIRECT_RUN`] pixels of one triangle go `N` at a time with its constants in every lane,
+/// written straight to their places (a group may write up to `N - 1` entries past its run,
+/// which later pixels overwrite); shorter runs wait in the stage.
+#[inline(always)]
+fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
+    let ctx = inputs.ctx;
+    let perspective = ctx.settings.interpolation == Interpolation::Perspective;
+    let encoding = ctx.settings.encoding;
+    let width = (rect[2] - rect[0] + 1) as usize;
+    // As in `geometry_pass`: a direct-mapped cache of triangles' constants, by id.
+    let mut cache = std::mem::take(&mut gb.colors);
+    cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
+    let background = super::output::encode(ctx.settings.background, encoding);
+    let packed_background = u32::from_le_bytes([background[0], background[1], background[2], 0]);
+    gb.stage.len = 0;
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        let row = &ids[start..start + width];
+        let mut k = 0;
+        while k < width {
+            let id = row[k];
+            let run = run_length(&row[k..], id);
+            if id == NO_TRIANGLE {
+                gb.rgb[start + k..start + k + run].fill(packed_background);
+                k += run;
+                continue;
+            }
+            let slot = id as usize % CACHE;
+            if cache[slot].0 != id {
+                let (chunk, tri) = inputs.lookup(id);
+                cache[slot] = (id, TriColors::new(inputs, chunk, tri));
+            }
+            let t = &cache[slot].1;
+            let dx0 = (rect[0] + k as i32 - t.weights.origin[0]) as f32;
+            let dy = (y - t.weights.origin[1]) as f32;
+            if run >= DIRECT_RUN {
+                let lanes = LaneColors {
+                    w: t.weights.splat::<Lanes<N>>(),
+                    c: t.c.map(V3::splat),
+                };
+                for group in (0..run).step_by(N) {
+                    let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
+                    let c = lanes.at(dx, Lanes::<N>::splat(dy), perspective);
+                    let at = start + k + group;
+                    gb.rgb[at..at + N].copy_from_slice(&encode_lanes(&c, encoding));
+                }
+            } else {
+                for j in 0..run {
+                    gb.stage
+                        .push_colors(t, dx0 + j as f32, dy, (start + k + j) as u16);
+                    if gb.stage.len == STAGE {
+                        flush_colors::<N>(gb, perspective, encoding);
+                    }
+                }
+            }
+            k += run;
+        }
+    }
+    gb.colors = cache;
+    flush_colors::<N>(gb, perspective, encoding);
+}
+
+/// Interpolates and encodes the staged Gouraud pixels into the tile's bytes.
+#[inline(always)]
+fn flush_colors<const N: usize>(
+    gb: &mut GBuffer,
+    perspective: bool,
+    encoding: crate::scene::Encoding,
+) {
+    let len = gb.stage.len;
+    for base in (0..len).step_by(N) {
+        let f = &*gb.stage.fields;
+        let lanes = |i: usize| Lanes::<N>(f[i][base..base + N].try_into().expect("N lanes"));
+        let v3 = |i: usize| staged_v3::<N>(f, i, base);
+        let t = LaneColors {
+            w: staged_weights::<N>(f, 0, base),
+            c: [v3(12), v3(15), v3(18)],
+        };
+        let c = t.at(lanes(30), lanes(31), perspective);
+        let packed = encode_lanes(&c, encoding);
+        let pixels = &gb.stage.pixel[base..(base + N).min(len)];
+        for (&pixel, rgb) in pixels.iter().zip(packed) {
+            gb.rgb[pixel as usize] = rgb;
+        }
+    }
+    gb.stage.len = 0;
+}
+
+/// `N` unclamped colours encoded and packed as `r | g << 8 | b << 16`: [`super::output::encode`]
+/// per lane, all lanes at once for linear bytes.
+#[inline(always)]
+fn encode_lanes<const N: usize>(c: &V3<Lanes<N>>, encoding: crate::scene::Encoding) -> [u32; N] {
+    match encoding {
+        // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
+        crate::scene::Encoding::Linear => super::output::packed_lanes::<N>(&c.x.0, &c.y.0, &c.z.0),
+        crate::scene::Encoding::Srgb => {
+            let mut packed = [0u32; N];
+            for (lane, out) in packed.iter_mut().enumerate() {
+                let [r, g, b] = super::output::encode(c.lane(lane), encoding);
+                *out = u32::from_le_bytes([r, g, b, 0]);
+            }
+            packed
+        }
     }
 }
 
@@ -693,18 +914,11 @@ fn geometry_pass<const N: usize>(
 fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: bool) -> usize {
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
-        let f = &gb.stage.fields;
+        let f = &*gb.stage.fields;
         let lanes = |i: usize| Lanes::<N>(f[i][base..base + N].try_into().expect("N lanes"));
-        let v3 = |i: usize| V3 {
-            x: lanes(i),
-            y: lanes(i + 1),
-            z: lanes(i + 2),
-        };
+        let v3 = |i: usize| staged_v3::<N>(f, i, base);
         let t = LaneTriangle {
-            l0: v3(0),
-            ldx: v3(3),
-            ldy: v3(6),
-            inv_w: v3(9),
+            w: staged_weights::<N>(f, 0, base),
             p: [v3(12), v3(15), v3(18)],
             n: [v3(21), v3(24), v3(27)],
         };
@@ -775,20 +989,8 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
         let pixels = &gb.pixel[base..base + N];
-        match encoding {
-            // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
-            crate::scene::Encoding::Linear => {
-                let packed = super::output::packed_lanes::<N>(&c.x.0, &c.y.0, &c.z.0);
-                for (&pixel, rgb) in pixels.iter().zip(packed) {
-                    gb.rgb[pixel as usize] = rgb;
-                }
-            }
-            crate::scene::Encoding::Srgb => {
-                for (lane, &pixel) in pixels.iter().enumerate() {
-                    let [r, g, b] = super::output::encode(c.lane(lane), encoding);
-                    gb.rgb[pixel as usize] = u32::from_le_bytes([r, g, b, 0]);
-                }
-            }
+        for (&pixel, rgb) in pixels.iter().zip(encode_lanes(&c, encoding)) {
+            gb.rgb[pixel as usize] = rgb;
         }
     }
 }
@@ -839,6 +1041,25 @@ impl Stage {
     }
 }
 
+impl Stage {
+    /// Gouraud: fields 0-11 the weight planes and `1 / w`, 12-20 the corners' colours.
+    #[inline(always)]
+    fn push_colors(&mut self, t: &TriColors, dx: f32, dy: f32, pixel: u16) {
+        let i = self.len;
+        let w = &t.weights;
+        let vectors = [w.l0, w.ldx, w.ldy, w.inv_w, t.c[0], t.c[1], t.c[2]];
+        for (k, v) in vectors.iter().enumerate() {
+            self.fields[3 * k][i] = v.x;
+            self.fields[3 * k + 1][i] = v.y;
+            self.fields[3 * k + 2][i] = v.z;
+        }
+        self.fields[30][i] = dx;
+        self.fields[31][i] = dy;
+        self.pixel[i] = pixel;
+        self.len = i + 1;
+    }
+}
+
 /// Entries of the triangle cache of [`geometry_pass`].
 const CACHE: usize = 64;
 
@@ -846,6 +1067,8 @@ const CACHE: usize = 64;
 pub(crate) struct GBuffer {
     /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
     cache: Vec<(u32, TriGeometry, u32)>,
+    /// Gouraud: recently met triangles' ids and constants, at `id % CACHE`.
+    colors: Vec<(u32, TriColors)>,
     px: Vec<f32>,
     py: Vec<f32>,
     pz: Vec<f32>,
@@ -879,6 +1102,16 @@ impl GBuffer {
         };
         GBuffer {
             cache: vec![(NO_TRIANGLE, unused, 0); CACHE],
+            colors: vec![
+                (
+                    NO_TRIANGLE,
+                    TriColors {
+                        c: [Vec3::ZERO; 3],
+                        weights: unused.weights
+                    }
+                );
+                CACHE
+            ],
             px: vec![0.0; n],
             py: vec![0.0; n],
             pz: vec![0.0; n],
@@ -887,7 +1120,8 @@ impl GBuffer {
             nz: vec![0.0; n],
             material: vec![0; n],
             pixel: vec![0; n],
-            rgb: vec![0; (TILE * TILE) as usize],
+            // Padded: a group of Gouraud pixels may write past the tile's last one.
+            rgb: vec![0; n],
             stage: Stage::new(),
         }
     }
