@@ -40,8 +40,7 @@ pub enum SimdLevel {
     /// independent work.
     Avx2,
     /// Sixteen at a time compiled for AVX-512 F, VL, BW and DQ (Skylake-SP and later): the
-    /// last three give masked and narrow-integer forms, which the G-buffer's `u16` pixel
-    /// indices and masked stores use.
+    /// last three give the compiler masked and narrow-integer forms of the vector code.
     Avx512,
 }
 
@@ -375,7 +374,8 @@ pub enum RenderError {
 /// wasm32-unknown-unknown). Stages run one after the other, each on every thread.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StageTimes {
-    /// Stage 1: transforms, and per-vertex lighting for Gouraud shading.
+    /// Stage 1: transforms, and per-vertex lighting for Gouraud shading (which runs after
+    /// setup, for the vertices of the triangles it kept).
     pub vertex: std::time::Duration,
     /// Stages 2-3: clipping, triangle setup and binning (and flat shading's lighting).
     pub setup: std::time::Duration,
@@ -581,6 +581,10 @@ fn render_frame(
     });
 
     times.setup = clock.lap();
+
+    // 1, continued: Gouraud's vertex lighting, for the vertices the surviving triangles use.
+    vertex::light_needed(scene, &ctx, vertices, objects);
+    times.vertex += clock.lap();
 
     // 4-6. Per tile: raster, shade, output.
     let n_pixels = (viewport.width * viewport.height) as usize;

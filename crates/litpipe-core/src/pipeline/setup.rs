@@ -240,6 +240,7 @@ pub(crate) fn setup_chunk(
     out.flat_samples.clear();
     out.pairs.clear();
     let flat = ctx.settings.shading == Shading::Flat;
+    let gouraud = ctx.settings.shading == Shading::Gouraud;
     let objects = triangles.objects;
     // The last object starting at or before the range (earlier ones with the same start are
     // empty).
@@ -278,6 +279,9 @@ pub(crate) fn setup_chunk(
                 ) {
                     bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
                     out.tris.push(tri);
+                    if gouraud {
+                        vertices.mark_needed(corner_ids);
+                    }
                 }
             } else {
                 let positions = triangles.scene.objects[o].mesh.positions();
@@ -305,6 +309,9 @@ pub(crate) fn setup_chunk(
                     out.clipped_bary.push(bary);
                     bin_triangle(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
                     out.tris.push(tri);
+                    if gouraud {
+                        vertices.mark_needed(corner_ids);
+                    }
                 }
             }
         }

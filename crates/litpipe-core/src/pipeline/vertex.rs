@@ -1,4 +1,5 @@
-//! Stage 1, vertex processing: transforms, and per-vertex lighting for Gouraud shading.
+//! Stage 1, vertex processing: transforms, and per-vertex lighting for Gouraud shading
+//! ([`light_needed`], which runs after setup, for the vertices of the triangles it kept).
 //!
 //! Every object's vertices go through `clip_from_eye * eye_from_world * world_from_model`. The
 //! illumination equation is evaluated "after the model-view transformation" (slide 22), so
@@ -15,6 +16,7 @@ use crate::lighting::{Sample, illuminate_sample};
 use crate::scene::{Scene, Shading};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Vertices processed per parallel task. Fixed, so the work split never depends on the
 /// number of threads (the results would not differ anyway: vertices are independent).
@@ -39,7 +41,28 @@ pub(crate) struct VertexStream {
     /// Gouraud with term images: the terms with `N`, then (two-sided) with `-N`.
     pub sample_front: Vec<Sample>,
     pub sample_back: Vec<Sample>,
+    /// Gouraud: which blocks of [`LIT_BLOCK`] vertices hold a corner of a triangle that
+    /// survived setup; only those are lit ([`light_needed`]).
+    pub needed: Vec<AtomicBool>,
 }
+
+impl VertexStream {
+    /// Gouraud: marks the blocks of a kept triangle's vertices for [`light_needed`].
+    #[inline]
+    pub fn mark_needed(&self, corners: [u32; 3]) {
+        for v in corners {
+            // Read first: most blocks are marked already, and a store would take the cache
+            // line away from the other threads each time.
+            let block = &self.needed[v as usize / LIT_BLOCK];
+            if !block.load(Ordering::Relaxed) {
+                block.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+}
+
+/// Vertices lit together, or not at all, by [`light_needed`].
+pub(crate) const LIT_BLOCK: usize = 16;
 
 /// Per-object values the later stages need.
 #[derive(Debug, Clone, Copy)]
@@ -122,6 +145,19 @@ pub(crate) fn run(
     };
     samples(&mut vertices.sample_front, gouraud && ctx.terms);
     samples(&mut vertices.sample_back, two_sided_gouraud && ctx.terms);
+    let blocks = if gouraud {
+        n_vertices.div_ceil(LIT_BLOCK)
+    } else {
+        0
+    };
+    vertices.needed.truncate(blocks);
+    vertices
+        .needed
+        .iter()
+        .for_each(|b| b.store(false, Ordering::Relaxed));
+    vertices
+        .needed
+        .resize_with(blocks, || AtomicBool::new(false));
     objects.clear();
 
     let mut base = 0usize;
@@ -184,26 +220,8 @@ pub(crate) fn run(
         if gouraud {
             let eye_p = &vertices.eye_position[range.clone()];
             let eye_n = &vertices.eye_normal[range.clone()];
-            let light_all = |out: &mut [Vec3], sign: f32| {
-                out.par_chunks_mut(VERTEX_CHUNK)
-                    .enumerate()
-                    .for_each(|(chunk, out)| {
-                        let start = chunk * VERTEX_CHUNK;
-                        let end = start + out.len();
-                        batch::illuminate_points(
-                            ctx,
-                            material,
-                            &eye_p[start..end],
-                            &eye_n[start..end],
-                            sign,
-                            out,
-                        );
-                    });
-            };
-            light_all(&mut vertices.color_front[range.clone()], 1.0);
-            if two_sided_gouraud {
-                light_all(&mut vertices.color_back[range.clone()], -1.0);
-            }
+            // The colours wait for setup (`light_needed`); term images, for which speed
+            // matters less, are computed here for every vertex.
             if ctx.terms {
                 let sample = |k: usize, sign: f32| {
                     illuminate_sample(
@@ -228,5 +246,65 @@ pub(crate) fn run(
         }
         base += n;
         triangle_base += mesh.triangles().len();
+    }
+}
+
+/// Gouraud: lights the vertices that a triangle which survived setup uses (setup marks their
+/// blocks with [`VertexStream::mark_needed`]), in blocks of [`LIT_BLOCK`], many at a time. Culled and hidden-by-clipping triangles' vertices are
+/// never read, so about half of a closed mesh's vertices are skipped. A vertex's colour does
+/// not depend on which others are lit, so the image is the same as lighting all of them.
+pub(crate) fn light_needed(
+    scene: &Scene,
+    ctx: &FrameContext,
+    vertices: &mut VertexStream,
+    objects: &[ObjectInfo],
+) {
+    if ctx.settings.shading != Shading::Gouraud {
+        return;
+    }
+    let two_sided = ctx.settings.two_sided;
+    for (object_index, info) in objects.iter().enumerate() {
+        let base = info.vertex_base as usize;
+        let range = base..base + scene.objects[object_index].mesh.positions().len();
+        let material = &ctx.materials[info.material as usize];
+        let (eye_p, eye_n) = (&vertices.eye_position, &vertices.eye_normal);
+        let needed = &vertices.needed;
+        let light = |out: &mut [Vec3], sign: f32| {
+            out[range.clone()]
+                .par_chunks_mut(VERTEX_CHUNK)
+                .enumerate()
+                .for_each(|(chunk, out)| {
+                    let start = base + chunk * VERTEX_CHUNK;
+                    // Each run of needed blocks, clipped to the chunk, in one call.
+                    let mut k = 0;
+                    while k < out.len() {
+                        let block = |k: usize| (start + k) / LIT_BLOCK;
+                        let next_block =
+                            |k: usize| ((block(k) + 1) * LIT_BLOCK - start).min(out.len());
+                        if !needed[block(k)].load(Ordering::Relaxed) {
+                            k = next_block(k);
+                            continue;
+                        }
+                        let mut end = next_block(k);
+                        while end < out.len() && needed[block(end)].load(Ordering::Relaxed) {
+                            end = next_block(end);
+                        }
+                        let (a, b) = (start + k, start + end);
+                        batch::illuminate_points(
+                            ctx,
+                            material,
+                            &eye_p[a..b],
+                            &eye_n[a..b],
+                            sign,
+                            &mut out[k..end],
+                        );
+                        k = end;
+                    }
+                });
+        };
+        light(&mut vertices.color_front, 1.0);
+        if two_sided {
+            light(&mut vertices.color_back, -1.0);
+        }
     }
 }
