@@ -253,16 +253,6 @@ impl<R: Real> LaneTerms<R> {
     }
 }
 
-/// `v` where `c > 0`, else zero, per lane.
-#[inline(always)]
-fn where_positive<R: Real>(c: R, v: V3<R>) -> V3<R> {
-    V3 {
-        x: R::where_positive(c, v.x),
-        y: R::where_positive(c, v.y),
-        z: R::where_positive(c, v.z),
-    }
-}
-
 /// The equation, for one point per lane: eye-space points `p` with unit normals `n`.
 ///
 /// This is the one implementation; [`illuminate_with`] is it with one lane. Branches are
@@ -337,10 +327,11 @@ pub fn illuminate_lanes<R: Real>(
             per_light(i, V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO));
             continue;
         }
-        let diffuse = where_positive(
-            lit,
-            m.diffuse_color * V3::splat(light.diffuse) * (f_att * spot * m.kd * n_dot_l),
-        );
+        // The mask goes on the one factor per lane rather than on the three channels: the
+        // same values, as colours are finite and non-negative (`validate`).
+        let diffuse = m.diffuse_color
+            * V3::splat(light.diffuse)
+            * R::where_positive(lit, f_att * spot * m.kd * n_dot_l);
 
         // Specular: I = Ip ks Os cos^n(alpha), cos(alpha) = R . V with R = 2 N (N . L) - L
         // (slides 13-14), or N . H with H = normalize(L + V) (Blinn 1977).
@@ -354,12 +345,9 @@ pub fn illuminate_lanes<R: Real>(
         // term is 0 and `pow`, the longest part of the equation, is skipped.
         let specular =
             if x.any_positive() || R::where_positive(one - m.shininess, one).any_positive() {
-                where_positive(
-                    lit,
-                    m.specular_color
-                        * V3::splat(light.specular)
-                        * (specular_att * spot * m.ks * x.powf(m.shininess)),
-                )
+                m.specular_color
+                    * V3::splat(light.specular)
+                    * R::where_positive(lit, specular_att * spot * m.ks * x.powf(m.shininess))
             } else {
                 V3::splat(Vec3::ZERO)
             };
