@@ -860,12 +860,12 @@ fn geometry_pass<const N: usize>(
             let id = row[k];
             if id == NO_TRIANGLE {
                 // Background runs go straight into the tile's bytes.
-                let run = row[k..].iter().take_while(|&&r| r == NO_TRIANGLE).count();
+                let run = run_length(&row[k..], NO_TRIANGLE);
                 gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
                 continue;
             }
-            let run = row[k..].iter().take_while(|&&r| r == id).count();
+            let run = run_length(&row[k..], id);
             let slot = id as usize % CACHE;
             if cache[slot].0 != id {
                 let (chunk, tri) = inputs.lookup(id);
