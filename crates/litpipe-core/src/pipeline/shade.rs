@@ -968,19 +968,35 @@ fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
 #[inline(always)]
 fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     let encoding = ctx.settings.encoding;
-    for base in (0..count).step_by(N) {
-        let load = |a: &[f32]| Lanes::<N>(a[base..base + N].try_into().expect("N lanes"));
+    // The entries as groups of `N`, checked once here rather than at every group.
+    let padded = count.next_multiple_of(N);
+    let (px, py, pz) = (
+        groups::<N>(&gb.px, padded),
+        groups::<N>(&gb.py, padded),
+        groups::<N>(&gb.pz, padded),
+    );
+    let (nx, ny, nz) = (
+        groups::<N>(&gb.nx, padded),
+        groups::<N>(&gb.ny, padded),
+        groups::<N>(&gb.nz, padded),
+    );
+    let materials = gb.material[..padded].as_chunks::<N>().0;
+    let pixels = gb.pixel[..padded].as_chunks::<N>().0;
+    let rgb: &mut [u32; (TILE * TILE) as usize] = (&mut gb.rgb[..(TILE * TILE) as usize])
+        .try_into()
+        .expect("a tile");
+    for g in 0..px.len() {
         let p = V3 {
-            x: load(&gb.px),
-            y: load(&gb.py),
-            z: load(&gb.pz),
+            x: Lanes(px[g]),
+            y: Lanes(py[g]),
+            z: Lanes(pz[g]),
         };
         let n = V3 {
-            x: load(&gb.nx),
-            y: load(&gb.ny),
-            z: load(&gb.nz),
+            x: Lanes(nx[g]),
+            y: Lanes(ny[g]),
+            z: Lanes(nz[g]),
         };
-        let mats = &gb.material[base..base + N];
+        let mats = &materials[g];
         let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
             material_splat(&ctx.materials[mats[0] as usize])
         } else {
@@ -988,11 +1004,17 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         };
         let c =
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
-        let pixels = &gb.pixel[base..base + N];
-        for (&pixel, rgb) in pixels.iter().zip(encode_lanes(&c, encoding)) {
-            gb.rgb[pixel as usize] = rgb;
+        for (&pixel, packed) in pixels[g].iter().zip(encode_lanes(&c, encoding)) {
+            // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
+            rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
         }
     }
+}
+
+/// The first `len` entries of `a` (a multiple of `N`) as groups of `N`.
+#[inline(always)]
+fn groups<const N: usize>(a: &[f32], len: usize) -> &[[f32; N]] {
+    a[..len].as_chunks::<N>().0
 }
 
 /// The widest group [`light_groups`] takes.
