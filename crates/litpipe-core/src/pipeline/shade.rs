@@ -512,11 +512,15 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
     let background = super::output::encode(inputs.ctx.settings.background, encoding);
     let width = (rect[2] - rect[0] + 1) as usize;
-    // The last triangle seen and its Gouraud colours: neighbours mostly share triangles.
+    // The last triangle seen and its encoded flat colour or its Gouraud colours: neighbours,
+    // and a triangle's rows, mostly share triangles.
+    let mut last: (u32, [u8; 3]) = (NO_TRIANGLE, background);
     let mut gouraud: Option<(u32, TriColors)> = None;
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         let ids = &buf.id[start..start + width];
+        // The ids from this row on, for `run_length` to look past the row's end.
+        let onward = &buf.id[start..];
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
@@ -525,14 +529,17 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             let id = ids[k];
             if id == NO_TRIANGLE || flat {
                 // A run of pixels won by one triangle (flat: one colour) or by none.
-                let run = run_length(&ids[k..], id);
+                let run = run_length(&onward[k..], width - k, id);
                 let out = &mut row[3 * k..3 * (k + run)];
                 if id == NO_TRIANGLE {
                     super::output::fill_rgb(out, background);
                 } else {
-                    let chunk = &inputs.chunks[(id >> 16) as usize];
-                    let color = chunk.flat_colors[(id & 0xffff) as usize];
-                    super::output::fill_rgb(out, super::output::encode(color, encoding));
+                    if id != last.0 {
+                        let chunk = &inputs.chunks[(id >> 16) as usize];
+                        let color = chunk.flat_colors[(id & 0xffff) as usize];
+                        last = (id, super::output::encode(color, encoding));
+                    }
+                    super::output::fill_rgb(out, last.1);
                 }
                 k += run;
                 continue;
@@ -553,9 +560,10 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
 }
 
-/// How many entries from the start of `ids` equal `id`: eight at a time while they all do.
+/// How many of the first `limit` entries of `ids` equal `id`: eight at a time while they all do.
 #[inline(always)]
-fn run_length(ids: &[u32], id: u32) -> usize {
+fn run_length(ids: &[u32], limit: usize, id: u32) -> usize {
+    let ids = &ids[..limit];
     let mut n = 0;
     for eight in ids.chunks_exact(8) {
         // `fold` rather than `all`, which stops early and so does not vectorise.
@@ -702,7 +710,7 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
         let mut k = 0;
         while k < width {
             let id = row[k];
-            let run = run_length(&row[k..], id);
+            let run = run_length(&ids[start + k..], width - k, id);
             if id == NO_TRIANGLE {
                 gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
@@ -860,12 +868,12 @@ fn geometry_pass<const N: usize>(
             let id = row[k];
             if id == NO_TRIANGLE {
                 // Background runs go straight into the tile's bytes.
-                let run = run_length(&row[k..], NO_TRIANGLE);
+                let run = run_length(&ids[start + k..], width - k, NO_TRIANGLE);
                 gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
                 continue;
             }
-            let run = run_length(&row[k..], id);
+            let run = run_length(&ids[start + k..], width - k, id);
             let slot = id as usize % CACHE;
             if cache[slot].0 != id {
                 let (chunk, tri) = inputs.lookup(id);
