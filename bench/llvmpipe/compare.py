@@ -845,6 +845,9 @@ def main() -> int:
     ap.add_argument("--frames", type=int, help="timed frames (default 30; 5 with --quick)")
     ap.add_argument("--warmup", type=int, help="warm-up frames (default 5; 1 with --quick)")
     ap.add_argument("--only", help="run only the cases whose name contains this")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="measure each case this many times, the renderers in turn, and keep "
+                         "each one's lowest median (default 1)")
     ap.add_argument("--gl-threads", type=int, default=2, help="LP_NUM_THREADS (default 2)")
     ap.add_argument("--litpipe", help="the litpipe binary (default: build it with cargo)")
     ap.add_argument("--no-build", action="store_true", help="do not run cargo build")
@@ -889,14 +892,25 @@ def main() -> int:
         mesh = (positions, triangles, normals)
         for mode in case.modes:
             tag = f"{case.name}-{mode}"
-            print(f"{tag}: llvmpipe ...", file=sys.stderr, flush=True)
-            (gl_ms, gl_min, gl_img), o_gl = measured(
-                lambda: gl.run(scene, mesh, mode, frames, warmup), args, f"{tag} llvmpipe")
-            print(f"{tag}: litpipe ...", file=sys.stderr, flush=True)
-            b2, o_lp2 = measured(
-                lambda: litpipe_bench(exe, scene_path, mode, 2, frames, warmup), args, f"{tag} 2T")
-            b1, o_lp1 = measured(
-                lambda: litpipe_bench(exe, scene_path, mode, 1, frames, warmup), args, f"{tag} 1T")
+            # Each round measures the three in turn; each keeps its lowest median, so that a
+            # burst of load from outside the machine (which `Others` cannot see) spoils at
+            # most the round it falls in, for whichever renderer ran then.
+            gl_runs, lp2_runs, lp1_runs = [], [], []
+            for r in range(args.rounds):
+                of = f" (round {r + 1} of {args.rounds})" if args.rounds > 1 else ""
+                print(f"{tag}: llvmpipe ...{of}", file=sys.stderr, flush=True)
+                gl_runs.append(measured(
+                    lambda: gl.run(scene, mesh, mode, frames, warmup), args, f"{tag} llvmpipe"))
+                print(f"{tag}: litpipe ...{of}", file=sys.stderr, flush=True)
+                lp2_runs.append(measured(
+                    lambda: litpipe_bench(exe, scene_path, mode, 2, frames, warmup), args,
+                    f"{tag} 2T"))
+                lp1_runs.append(measured(
+                    lambda: litpipe_bench(exe, scene_path, mode, 1, frames, warmup), args,
+                    f"{tag} 1T"))
+            (gl_ms, gl_min, gl_img), o_gl = min(gl_runs, key=lambda run: run[0][0])
+            b2, o_lp2 = min(lp2_runs, key=lambda run: run[0]["ms_median"])
+            b1, o_lp1 = min(lp1_runs, key=lambda run: run[0]["ms_median"])
             lp_img = litpipe_render(exe, scene_path, mode, CASES_DIR / f"{tag}-litpipe.png")
             Image.fromarray(gl_img).save(CASES_DIR / f"{tag}-llvmpipe.png")
             side_by_side(gl_img, lp_img, CASES_DIR / f"{tag}-side-by-side.png")
@@ -934,7 +948,10 @@ def main() -> int:
         f"{info['memory_gib']} GiB, Linux {info['kernel']}",
         f"- llvmpipe: `{info['gl_renderer']}`, `{info['gl_version']}`, LP_NUM_THREADS={args.gl_threads}",
         f"- litpipe: {args.label or info['litpipe_commit']} (`{exe}`)",
-        f"- {frames} timed frames after {warmup} warm-up frames, median; {info['date']}; "
+        f"- {frames} timed frames after {warmup} warm-up frames, median"
+        + (f", the lowest of {args.rounds} rounds that measure the renderers in turn"
+           if args.rounds > 1 else "")
+        + f"; {info['date']}; "
         f"run took {elapsed / 60:.1f} min ({SPENT['waiting'] / 60:.1f} of them waiting for "
         f"quiet or repeating disturbed measurements); load average {load_before[0]:.2f} before the run, "
         f"{os.getloadavg()[0]:.2f} after (1 minute)",
