@@ -53,6 +53,8 @@ pub trait Real:
     /// Whether any lane is `> 0` (NaN is not): for skipping work whose result would be
     /// exactly zero in every lane.
     fn any_positive(self) -> bool;
+    /// Whether every lane is finite.
+    fn all_finite(self) -> bool;
 }
 
 impl Real for f32 {
@@ -83,6 +85,10 @@ impl Real for f32 {
     #[inline(always)]
     fn any_positive(self) -> bool {
         self > 0.0
+    }
+    #[inline(always)]
+    fn all_finite(self) -> bool {
+        self.is_finite()
     }
 }
 
@@ -155,6 +161,10 @@ impl<const N: usize> Real for Lanes<N> {
     fn any_positive(self) -> bool {
         // `fold` rather than `any`, which stops early and so does not vectorise.
         self.0.iter().fold(false, |any, &v| any | (v > 0.0))
+    }
+    #[inline(always)]
+    fn all_finite(self) -> bool {
+        self.0.iter().fold(true, |all, &v| all & v.is_finite())
     }
 }
 

@@ -256,7 +256,10 @@ impl<R: Real> LaneTerms<R> {
 /// The equation, for one point per lane: eye-space points `p` with unit normals `n`.
 ///
 /// This is the one implementation; [`illuminate_with`] is it with one lane. Branches are
-/// written as per-lane selections so that every lane does the same operations.
+/// written as per-lane selections so that every lane does the same operations; the only
+/// branches skip, for a whole group, work whose result is exactly zero in every lane (a light
+/// that lights none of them, `pow` where every lane's base is 0), so a lane's result never
+/// depends on its neighbours. Colours are finite and non-negative, as `validate` ensures.
 /// `per_light(i, diffuse, specular)` receives each light's two terms after attenuation.
 #[inline(always)]
 pub fn illuminate_lanes<R: Real>(
@@ -341,16 +344,21 @@ pub fn illuminate_lanes<R: Real>(
         };
         let specular_att = if model.attenuate_specular { f_att } else { one };
         let x = cos_alpha.max(zero);
-        // `x^n` is exactly 0 where `x = 0` and `n > 0`; where that holds in every lane the
-        // term is 0 and `pow`, the longest part of the equation, is skipped.
-        let specular =
-            if x.any_positive() || R::where_positive(one - m.shininess, one).any_positive() {
-                m.specular_color
-                    * V3::splat(light.specular)
-                    * R::where_positive(lit, specular_att * spot * m.ks * x.powf(m.shininess))
-            } else {
-                V3::splat(Vec3::ZERO)
-            };
+        let factor = specular_att * spot * m.ks;
+        // `x^n` is exactly 0 where `x = 0` and `n >= 1`; where that holds in every lane, and
+        // the factor is finite (f_att is infinite right at a light with a = b = 0, and
+        // infinity times 0 would be NaN), the term is 0 and `pow`, the longest part of the
+        // equation, is skipped.
+        let skip = !x.any_positive()
+            && !R::where_positive(one - m.shininess, one).any_positive()
+            && factor.all_finite();
+        let specular = if skip {
+            V3::splat(Vec3::ZERO)
+        } else {
+            m.specular_color
+                * V3::splat(light.specular)
+                * R::where_positive(lit, factor * x.powf(m.shininess))
+        };
 
         per_light(i, diffuse, specular);
         terms.diffuse = terms.diffuse + diffuse;

@@ -351,3 +351,71 @@ fn world_lights_move_into_eye_space() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_mirror_direction_away_from_the_eye_gives_no_specular_unless_n_is_zero() {
+    use litpipe::lanes::{F32x8, Real, V3};
+    // N = +Z and L at 60 degrees from it, so R = (-sin 60, 0, cos 60); the point sits far
+    // to the left of the eye, so V = (4, 0, 1) / sqrt(17) and R . V < 0. (R . V)^n is then 0
+    // for n > 0 but 1 for n = 0 (x^0 = 1, as pow defines it). Eight lanes all in that state
+    // must agree with one, whichever work the group skips.
+    let (c, s) = (0.5f32, 0.75f32.sqrt());
+    let light = directional(Vec3::new(s, 0.0, c), Vec3::ZERO, Vec3::new(1.0, 2.0, 1.0));
+    let model = MODEL;
+    let p = Vec3::new(-4.0, 0.0, -1.0);
+    assert!(reflect(Vec3::Z, Vec3::new(s, 0.0, c)).dot((-p).normalize()) < -0.7);
+    for (shininess, factor) in [(0.0, 1.0), (0.5, 0.0), (1.0, 0.0), (32.0, 0.0)] {
+        let m = Material {
+            shininess,
+            ..material()
+        };
+        let one = illuminate_with(p, Vec3::Z, &m, Vec3::ZERO, &[light], &model, |_, _, _| {});
+        let expected = factor * 0.4 * Vec3::new(1.0, 1.0, 0.5) * Vec3::new(1.0, 2.0, 1.0);
+        close(one.specular, expected);
+        let lanes = illuminate_lanes::<F32x8>(
+            V3::splat(p),
+            V3::splat(Vec3::Z),
+            &LaneMaterial {
+                ambient_color: V3::splat(m.ambient_color),
+                diffuse_color: V3::splat(m.diffuse_color),
+                specular_color: V3::splat(m.specular_color),
+                emission: V3::splat(m.emission),
+                ka: F32x8::splat(m.ka),
+                kd: F32x8::splat(m.kd),
+                ks: F32x8::splat(m.ks),
+                shininess: F32x8::splat(m.shininess),
+            },
+            Vec3::ZERO,
+            &[light],
+            &model,
+            |_, _, _| {},
+        );
+        for lane in 0..8 {
+            assert_eq!(
+                lanes.specular.lane(lane),
+                one.specular,
+                "n = {shininess}, lane {lane}"
+            );
+            assert_eq!(
+                lanes.diffuse.lane(lane),
+                one.diffuse,
+                "n = {shininess}, lane {lane}"
+            );
+        }
+    }
+    // Lit from behind in every lane: no term at all.
+    let behind = directional(-Vec3::Z, Vec3::ONE, Vec3::ONE);
+    let t = illuminate_with(
+        Vec3::new(0.0, 0.0, -2.0),
+        Vec3::Z,
+        &Material {
+            shininess: 0.0,
+            ..material()
+        },
+        Vec3::ZERO,
+        &[behind],
+        &MODEL,
+        |_, _, _| {},
+    );
+    assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+}

@@ -362,37 +362,46 @@ fn images_are_identical_on_every_simd_level() {
         Some(Interpolation::Perspective),
         Some(Interpolation::Screen),
     );
+    use Encoding::{Linear, Srgb};
+    use Shading::{Flat, Gouraud, Phong};
     let cases = [
-        (Shading::Phong, SpecularModel::Phong, Viewer::Local, ortho),
+        (Phong, SpecularModel::Phong, Viewer::Local, ortho, Linear),
+        (Phong, SpecularModel::Blinn, Viewer::Infinite, ortho, Linear),
         (
-            Shading::Phong,
-            SpecularModel::Blinn,
-            Viewer::Infinite,
-            ortho,
-        ),
-        (
-            Shading::Phong,
+            Phong,
             SpecularModel::Phong,
             Viewer::Local,
             perspective_correct,
+            Linear,
         ),
-        (Shading::Gouraud, SpecularModel::Phong, Viewer::Local, ortho),
         (
-            Shading::Gouraud,
+            Phong,
+            SpecularModel::Phong,
+            Viewer::Local,
+            perspective_correct,
+            Srgb,
+        ),
+        (Gouraud, SpecularModel::Phong, Viewer::Local, ortho, Linear),
+        (
+            Gouraud,
             SpecularModel::Blinn,
             Viewer::Local,
             perspective_correct,
+            Linear,
         ),
+        (Gouraud, SpecularModel::Phong, Viewer::Local, screen, Linear),
         (
-            Shading::Gouraud,
+            Gouraud,
             SpecularModel::Phong,
             Viewer::Local,
-            screen,
+            perspective_correct,
+            Srgb,
         ),
-        (Shading::Flat, SpecularModel::Blinn, Viewer::Local, ortho),
+        (Flat, SpecularModel::Blinn, Viewer::Local, ortho, Linear),
     ];
-    for (shading, specular, viewer, interpolation) in cases {
+    for (shading, specular, viewer, interpolation, encoding) in cases {
         let mut r = settings(199, 143, shading);
+        r.encoding = encoding;
         r.specular = specular;
         r.viewer = viewer;
         r.two_sided = true;
@@ -434,13 +443,13 @@ fn images_are_identical_on_every_simd_level() {
             assert_eq!(
                 differing, 0,
                 "bytes that differ at {level:?} with {shading:?}, {specular:?}, {viewer:?}, \
-                 {interpolation:?}"
+                 {interpolation:?}, {encoding:?}"
             );
             let frame_linear = renderer.render_with(&s, linear).unwrap().linear;
             assert!(
                 frame_linear == reference_linear,
                 "linear output of {level:?} with {shading:?}, {specular:?}, {viewer:?}, \
-                 {interpolation:?}"
+                 {interpolation:?}, {encoding:?}"
             );
         }
     }
@@ -504,5 +513,147 @@ fn reused_frames_equal_fresh_ones() {
         r.render_into(&s, outputs, &mut frame).unwrap();
         let fresh = Renderer::new(1).unwrap().render_with(&s, outputs).unwrap();
         assert_eq!(frame, fresh, "{w}x{h} {shading:?}");
+    }
+}
+
+/// A ground plane that passes under the eye and on behind it, so that the near plane cuts
+/// it in view and the triangles along the cut are clipped; and before it in the vertex stream an object of five
+/// vertices behind the eye, which nothing draws, so that the plane's vertices start inside a
+/// block of 16. Lit by a directional light from straight above with an infinite viewer, every
+/// vertex of the plane has the same colour.
+fn clipped_ground_scene(shading: Shading, with_hidden: bool, light_color: Vec3) -> Scene {
+    let plane = Primitive::Plane {
+        size: 40.0,
+        subdivisions: 40,
+    }
+    .mesh();
+    let mut ground = object(plane, shiny());
+    ground.transform.translate = Vec3::new(0.0, -1.0, 0.0);
+    let hidden_mesh = Mesh::new(
+        vec![
+            Vec3::new(0.0, 0.0, 9.0),
+            Vec3::new(1.0, 0.0, 9.0),
+            Vec3::new(0.0, 1.0, 9.0),
+            Vec3::new(1.0, 1.0, 9.0),
+            Vec3::new(0.5, 0.5, 9.5),
+        ],
+        vec![[0, 1, 2], [1, 3, 2], [2, 3, 4]],
+    )
+    .unwrap();
+    let hidden = object(
+        litpipe::normals::apply(hidden_mesh, litpipe::NormalMode::Average),
+        shiny(),
+    );
+    let mut r = settings(160, 120, shading);
+    r.viewer = Viewer::Infinite;
+    // Looking down at 45 degrees from 1 above the ground, with the near plane 1.2 away: the
+    // lower part of the view cuts the ground, so clipped triangles fill the bottom rows.
+    let camera = Camera {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::new(0.0, -1.0, 2.0),
+        up: Vec3::Y,
+        projection: Projection::Perspective { fov_y: 90.0 },
+        near: 1.2,
+        far: 50.0,
+    };
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: -Vec3::Y,
+        },
+        diffuse: light_color,
+        specular: Vec3::splat(0.3),
+    };
+    let objects = if with_hidden {
+        vec![hidden, ground]
+    } else {
+        vec![ground]
+    };
+    scene(r, camera, objects, vec![light], Vec3::splat(0.1))
+}
+
+#[test]
+fn gouraud_lights_every_vertex_that_a_kept_triangle_uses() {
+    use litpipe::{Renderer, SimdLevel};
+    // Phong evaluates the same constant colour at every pixel; Gouraud must interpolate it
+    // from vertices that were all lit this frame (a vertex left unlit would be black in a new
+    // renderer, or an earlier frame's colour in a used one), through clipped triangles and
+    // blocks of 16 vertices shared with another object.
+    let light = Vec3::new(0.6, 0.5, 0.4);
+    let phong = clipped_ground_scene(Shading::Phong, false, light);
+    let expected = common::render(&phong, 1, Outputs::default()).pixel(80, 60);
+    // Ambient alone would give about 2 in blue; the light's diffuse term gives far more.
+    assert!(expected[2] > 20, "the ground is lit: {expected:?}");
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        let fresh = Renderer::with_simd(2, level).unwrap();
+        let used = Renderer::with_simd(2, level).unwrap();
+        // An earlier frame in another light, laid out without the hidden object, so that
+        // colours left from it would be wrong, and at other places.
+        used.render(&clipped_ground_scene(
+            Shading::Gouraud,
+            false,
+            Vec3::new(1.0, 0.0, 0.0),
+        ))
+        .unwrap();
+        let gouraud = clipped_ground_scene(Shading::Gouraud, true, light);
+        for (renderer, which) in [(&fresh, "new"), (&used, "used")] {
+            let frame = renderer.render(&gouraud).unwrap();
+            let mut covered = 0;
+            for y in 0..frame.height {
+                for x in 0..frame.width {
+                    let px = frame.pixel(x, y);
+                    if px == [0, 0, 0] {
+                        continue; // Sky.
+                    }
+                    covered += 1;
+                    for (c, e) in px.iter().zip(expected) {
+                        assert!(
+                            c.abs_diff(e) <= 1,
+                            "{level:?}, {which} renderer, at ({x}, {y}): {px:?}, not {expected:?}"
+                        );
+                    }
+                }
+            }
+            assert!(
+                covered > 160 * 60,
+                "{level:?}: the ground covers {covered} pixels"
+            );
+        }
+        // The hidden object changes nothing.
+        let alone = fresh
+            .render(&clipped_ground_scene(Shading::Gouraud, false, light))
+            .unwrap();
+        assert!(
+            alone.color == fresh.render(&gouraud).unwrap().color,
+            "{level:?}"
+        );
+    }
+}
+
+#[test]
+fn colour_only_images_are_identical_for_every_thread_count_and_encoding() {
+    // The colour-only path (G-buffer passes for Phong and Gouraud, runs for flat) that
+    // `images_are_identical_for_every_thread_count` does not take.
+    let mesh = smooth_sphere(1.0, 48, 24);
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        for encoding in [Encoding::Linear, Encoding::Srgb] {
+            let mut r = settings(301, 177, shading);
+            r.encoding = encoding;
+            let s = scene(
+                r,
+                ortho_camera(2.2),
+                vec![object(mesh.clone(), shiny())],
+                point_and_directional(),
+                Vec3::splat(0.2),
+            );
+            let one = common::render(&s, 1, Outputs::default());
+            assert!(one.stats.pixels_shaded > 10_000);
+            for threads in [2, 5] {
+                let other = common::render(&s, threads, Outputs::default());
+                assert!(
+                    one.color == other.color,
+                    "{shading:?}, {encoding:?}, {threads} threads"
+                );
+            }
+        }
     }
 }

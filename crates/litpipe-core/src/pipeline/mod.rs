@@ -25,9 +25,9 @@ use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
-/// How the vertex lighting, the flat colours, rasterization and Phong shading are compiled and
-/// how many points each step takes. Every level gives the same image, bit for bit: the same
-/// operations in the same order per pixel, only more pixels per instruction.
+/// How the vertex lighting, the flat colours, rasterization and Gouraud and Phong shading are
+/// compiled and how many points each step takes. Every level gives the same image, bit for
+/// bit: the same operations in the same order per pixel, only more pixels per instruction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SimdLevel {
     /// One pixel at a time: the reference.

@@ -24,7 +24,8 @@ pub(crate) struct TileBuffers {
     pub id: Vec<u32>,
     /// How many triangles covered each pixel centre, before the depth test.
     pub coverage: Vec<u32>,
-    /// The visible pixels' geometry, for Phong shading many pixels at a time.
+    /// The visible pixels' geometry or colours, for Phong and Gouraud shading many pixels at a
+    /// time.
     pub gbuffer: super::shade::GBuffer,
 }
 

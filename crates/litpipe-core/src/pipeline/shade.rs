@@ -137,20 +137,6 @@ impl WeightPlanes {
             perspective: interpolation == Interpolation::Perspective,
         }
     }
-
-    /// Weights of the triangle's own three vertices at the centre of pixel `(x, y)`.
-    #[inline]
-    pub(crate) fn at(&self, x: i32, y: i32) -> Vec3 {
-        let dx = (x - self.origin[0]) as f32;
-        let dy = (y - self.origin[1]) as f32;
-        let l = self.l0 + dx * self.ldx + dy * self.ldy;
-        if self.perspective {
-            let q = l * self.inv_w;
-            q / q.element_sum()
-        } else {
-            l
-        }
-    }
 }
 
 /// Eye-space positions and shading normals (not yet renormalised, already flipped for
@@ -233,7 +219,7 @@ struct LaneWeights<R> {
 
 impl<R: Real> LaneWeights<R> {
     /// The weights of the triangle's vertices at offsets `dx, dy` from the bounding box's
-    /// corner, one pixel per lane: the operations of [`WeightPlanes::at`] in its order.
+    /// corner, one pixel per lane ([`WeightPlanes::at`] is this with one lane).
     #[inline(always)]
     fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
         let l = self.l0 + self.ldx * dx + self.ldy * dy;
@@ -317,7 +303,7 @@ struct LaneColors<R> {
 
 impl<R: Real> LaneColors<R> {
     /// The unclamped colour at offsets `dx, dy` from the bounding box's corner, one pixel per
-    /// lane: the operations of [`TriColors::at`] in its order.
+    /// lane ([`TriColors::at`] is this with one lane).
     #[inline(always)]
     fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
         mix(&self.c, &self.w.at(dx, dy, perspective))
@@ -347,10 +333,24 @@ impl TriColors {
         }
     }
 
+    /// The unclamped colour at pixel `(x, y)`: [`LaneColors::at`] with one lane, so that the
+    /// pixel-at-a-time and the many-lane paths give the same bits by construction.
     #[inline]
     fn at(&self, x: i32, y: i32) -> Vec3 {
-        let b = self.weights.at(x, y);
-        b.x * self.c[0] + b.y * self.c[1] + b.z * self.c[2]
+        let dx = (x - self.weights.origin[0]) as f32;
+        let dy = (y - self.weights.origin[1]) as f32;
+        self.splat::<f32>()
+            .at(dx, dy, self.weights.perspective)
+            .into()
+    }
+
+    /// The constants in every lane.
+    #[inline(always)]
+    fn splat<R: Real>(&self) -> LaneColors<R> {
+        LaneColors {
+            w: self.weights.splat(),
+            c: self.c.map(V3::splat),
+        }
     }
 }
 
@@ -519,8 +519,6 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     for y in rect[1]..=rect[3] {
         let start = ((y - rect[1]) as u32 * TILE) as usize;
         let ids = &buf.id[start..start + width];
-        // The ids from this row on, for `run_length` to look past the row's end.
-        let onward = &buf.id[start..];
         // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
         // and `rect` lies inside the image.
         let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
@@ -529,7 +527,7 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
             let id = ids[k];
             if id == NO_TRIANGLE || flat {
                 // A run of pixels won by one triangle (flat: one colour) or by none.
-                let run = run_length(&onward[k..], width - k, id);
+                let run = run_length(&ids[k..], id);
                 let out = &mut row[3 * k..3 * (k + run)];
                 if id == NO_TRIANGLE {
                     super::output::fill_rgb(out, background);
@@ -560,10 +558,9 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
 }
 
-/// How many of the first `limit` entries of `ids` equal `id`: eight at a time while they all do.
+/// How many entries from the start of `ids` equal `id`: eight at a time while they all do.
 #[inline(always)]
-fn run_length(ids: &[u32], limit: usize, id: u32) -> usize {
-    let ids = &ids[..limit];
+fn run_length(ids: &[u32], id: u32) -> usize {
     let mut n = 0;
     for eight in ids.chunks_exact(8) {
         // `fold` rather than `all`, which stops early and so does not vectorise.
@@ -650,8 +647,7 @@ fn write_rows(rect: Rect, rgb: &[u32], target: &FrameTarget) {
 
 /// Gouraud shading many pixels at a time: pass 1 interpolates every visible pixel's vertex
 /// colours and encodes them into the tile's bytes, pass 2 writes the rows. Bit-identical to
-/// the pixel-at-a-time path ([`TriColors::at`]): [`LaneColors::at`] does its operations in
-/// its order per lane.
+/// the pixel-at-a-time path: [`TriColors::at`] is [`LaneColors::at`] with one lane.
 fn shade_tile_gouraud_lanes(
     inputs: &ShadeInputs,
     rect: Rect,
@@ -693,6 +689,7 @@ fn gouraud_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut G
 /// which later pixels overwrite); shorter runs wait in the stage.
 #[inline(always)]
 fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
+    const { assert!(N <= GROUP, "the tile's bytes are padded for GROUP lanes") };
     let ctx = inputs.ctx;
     let perspective = ctx.settings.interpolation == Interpolation::Perspective;
     let encoding = ctx.settings.encoding;
@@ -710,7 +707,7 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
         let mut k = 0;
         while k < width {
             let id = row[k];
-            let run = run_length(&ids[start + k..], width - k, id);
+            let run = run_length(&ids[start + k..start + width], id);
             if id == NO_TRIANGLE {
                 gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
@@ -725,10 +722,7 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
             let dx0 = (rect[0] + k as i32 - t.weights.origin[0]) as f32;
             let dy = (y - t.weights.origin[1]) as f32;
             if run >= DIRECT_RUN {
-                let lanes = LaneColors {
-                    w: t.weights.splat::<Lanes<N>>(),
-                    c: t.c.map(V3::splat),
-                };
+                let lanes = t.splat::<Lanes<N>>();
                 for group in (0..run).step_by(N) {
                     let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
                     let c = lanes.at(dx, Lanes::<N>::splat(dy), perspective);
@@ -868,12 +862,12 @@ fn geometry_pass<const N: usize>(
             let id = row[k];
             if id == NO_TRIANGLE {
                 // Background runs go straight into the tile's bytes.
-                let run = run_length(&ids[start + k..], width - k, NO_TRIANGLE);
+                let run = run_length(&ids[start + k..start + width], NO_TRIANGLE);
                 gb.rgb[start + k..start + k + run].fill(packed_background);
                 k += run;
                 continue;
             }
-            let run = run_length(&ids[start + k..], width - k, id);
+            let run = run_length(&ids[start + k..start + width], id);
             let slot = id as usize % CACHE;
             if cache[slot].0 != id {
                 let (chunk, tri) = inputs.lookup(id);
@@ -1014,6 +1008,7 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
             illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
         for (&pixel, packed) in pixels[g].iter().zip(encode_lanes(&c, encoding)) {
             // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
+            debug_assert!(u32::from(pixel) < TILE * TILE);
             rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
         }
     }
@@ -1025,15 +1020,19 @@ fn groups<const N: usize>(a: &[f32], len: usize) -> &[[f32; N]] {
     a[..len].as_chunks::<N>().0
 }
 
-/// The widest group [`light_groups`] takes.
+/// The widest group [`light_groups`] and [`gouraud_pass`] take.
 const GROUP: usize = 16;
+// `light_groups` masks places in the tile with `TILE * TILE - 1`.
+const _: () = assert!((TILE * TILE).is_power_of_two());
 
-/// Pixels the staging area of [`geometry_pass`] holds; a multiple of [`GROUP`].
+/// Pixels the staging area of [`geometry_pass`] and [`gouraud_pass`] holds; a multiple of
+/// [`GROUP`].
 const STAGE: usize = 64;
 
-/// Short runs' pixels with their triangles' constants, one lane each, for [`flush_stage`]:
-/// fields 0-11 are the weight planes and `1 / w` (see [`LaneTriangle`]), 12-20 the corners'
-/// positions, 21-29 their normals, 30-31 `dx, dy`.
+/// Short runs' pixels with their triangles' constants, one lane each. For Phong
+/// ([`flush_stage`]) fields 0-11 are the weight planes and `1 / w` (see [`LaneTriangle`]),
+/// 12-20 the corners' positions, 21-29 their normals; for Gouraud ([`flush_colors`]) 12-20
+/// are the corners' colours. Fields 30-31 are `dx, dy`.
 struct Stage {
     fields: Box<[[f32; STAGE]; 32]>,
     pixel: [u16; STAGE],
@@ -1090,10 +1089,11 @@ impl Stage {
     }
 }
 
-/// Entries of the triangle cache of [`geometry_pass`].
+/// Entries of the triangle caches of [`geometry_pass`] and [`gouraud_pass`].
 const CACHE: usize = 64;
 
-/// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`].
+/// A tile's visible pixels as a structure of arrays, for [`shade_tile_lanes`] (Phong), and the
+/// caches, stage and bytes [`shade_tile_gouraud_lanes`] also uses.
 pub(crate) struct GBuffer {
     /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
     cache: Vec<(u32, TriGeometry, u32)>,
@@ -1190,5 +1190,21 @@ impl GBuffer {
         }
         self.material[to] = self.material[from];
         self.pixel[to] = self.pixel[from];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_length_counts_the_leading_equal_ids() {
+        for len in 0..40 {
+            for run in 0..=len {
+                let ids: Vec<u32> = (0..len).map(|i| if i < run { 7 } else { 9 }).collect();
+                assert_eq!(run_length(&ids, 7), run, "run {run} of {len}");
+            }
+        }
+        assert_eq!(run_length(&[NO_TRIANGLE; 64], NO_TRIANGLE), 64);
     }
 }
