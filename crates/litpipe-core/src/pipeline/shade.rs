@@ -558,6 +558,77 @@ fn shade_tile_color(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     }
 }
 
+/// The runs of pixels that one triangle won (or none: `id = NO_TRIANGLE`) in a tile, row by
+/// row, left to right, as `(id, place, x, y, run)`: `place` is the run's first pixel in the
+/// tile (`y * TILE + x` from the tile's corner), `(x, y)` that pixel in the image. An
+/// iterator rather than a function taking a closure: a loop body in a closure would be
+/// compiled without the caller's `#[target_feature]`s.
+struct Runs<'a> {
+    rect: Rect,
+    ids: &'a [u32],
+    width: usize,
+    y: i32,
+    k: usize,
+}
+
+impl<'a> Runs<'a> {
+    #[inline(always)]
+    fn new(rect: Rect, ids: &'a [u32]) -> Self {
+        Runs {
+            rect,
+            ids,
+            width: (rect[2] - rect[0] + 1) as usize,
+            y: rect[1],
+            k: 0,
+        }
+    }
+}
+
+impl Iterator for Runs<'_> {
+    type Item = (u32, usize, i32, i32, usize);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.k == self.width {
+            self.k = 0;
+            self.y += 1;
+        }
+        if self.y > self.rect[3] {
+            return None;
+        }
+        let start = ((self.y - self.rect[1]) as u32 * TILE) as usize;
+        let row = &self.ids[start + self.k..start + self.width];
+        let id = row[0];
+        let run = run_length(row, id);
+        let item = (
+            id,
+            start + self.k,
+            self.rect[0] + self.k as i32,
+            self.y,
+            run,
+        );
+        self.k += run;
+        Some(item)
+    }
+}
+
+/// The entry of direct-mapped `cache` for triangle `id`, made with `make` if the slot holds
+/// another triangle.
+#[inline(always)]
+fn cached<T>(cache: &mut [(u32, T)], id: u32, make: impl FnOnce() -> T) -> &T {
+    let slot = &mut cache[id as usize % CACHE];
+    if slot.0 != id {
+        *slot = (id, make());
+    }
+    &slot.1
+}
+
+/// The background colour's bytes, packed as `r | g << 8 | b << 16`.
+fn packed_background(ctx: &FrameContext) -> u32 {
+    let [r, g, b] = super::output::encode(ctx.settings.background, ctx.settings.encoding);
+    u32::from_le_bytes([r, g, b, 0])
+}
+
 /// How many entries from the start of `ids` equal `id`: eight at a time while they all do.
 #[inline(always)]
 fn run_length(ids: &[u32], id: u32) -> usize {
@@ -693,52 +764,38 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
     let ctx = inputs.ctx;
     let perspective = ctx.settings.interpolation == Interpolation::Perspective;
     let encoding = ctx.settings.encoding;
-    let width = (rect[2] - rect[0] + 1) as usize;
     // As in `geometry_pass`: a direct-mapped cache of triangles' constants, by id.
     let mut cache = std::mem::take(&mut gb.colors);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
     let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
-    let background = super::output::encode(ctx.settings.background, encoding);
-    let packed_background = u32::from_le_bytes([background[0], background[1], background[2], 0]);
+    let packed_background = packed_background(ctx);
     gb.stage.len = 0;
-    for y in rect[1]..=rect[3] {
-        let start = ((y - rect[1]) as u32 * TILE) as usize;
-        let row = &ids[start..start + width];
-        let mut k = 0;
-        while k < width {
-            let id = row[k];
-            let run = run_length(&ids[start + k..start + width], id);
-            if id == NO_TRIANGLE {
-                gb.rgb[start + k..start + k + run].fill(packed_background);
-                k += run;
-                continue;
+    for (id, at, x, y, run) in Runs::new(rect, ids) {
+        if id == NO_TRIANGLE {
+            gb.rgb[at..at + run].fill(packed_background);
+            continue;
+        }
+        let t = cached(&mut cache, id, || {
+            let (chunk, tri) = inputs.lookup(id);
+            TriColors::new(inputs, chunk, tri)
+        });
+        let dx0 = (x - t.weights.origin[0]) as f32;
+        let dy = (y - t.weights.origin[1]) as f32;
+        if run >= DIRECT_RUN {
+            let lanes = t.splat::<Lanes<N>>();
+            for group in (0..run).step_by(N) {
+                let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
+                let c = lanes.at(dx, Lanes::<N>::splat(dy), perspective);
+                let place = at + group;
+                gb.rgb[place..place + N].copy_from_slice(&encode_lanes(&c, encoding));
             }
-            let slot = id as usize % CACHE;
-            if cache[slot].0 != id {
-                let (chunk, tri) = inputs.lookup(id);
-                cache[slot] = (id, TriColors::new(inputs, chunk, tri));
-            }
-            let t = &cache[slot].1;
-            let dx0 = (rect[0] + k as i32 - t.weights.origin[0]) as f32;
-            let dy = (y - t.weights.origin[1]) as f32;
-            if run >= DIRECT_RUN {
-                let lanes = t.splat::<Lanes<N>>();
-                for group in (0..run).step_by(N) {
-                    let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                    let c = lanes.at(dx, Lanes::<N>::splat(dy), perspective);
-                    let at = start + k + group;
-                    gb.rgb[at..at + N].copy_from_slice(&encode_lanes(&c, encoding));
-                }
-            } else {
-                for j in 0..run {
-                    gb.stage
-                        .push_colors(t, dx0 + j as f32, dy, (start + k + j) as u16);
-                    if gb.stage.len == STAGE {
-                        flush_colors::<N>(gb, perspective, encoding);
-                    }
+        } else {
+            for j in 0..run {
+                gb.stage.push_colors(t, dx0 + j as f32, dy, (at + j) as u16);
+                if gb.stage.len == STAGE {
+                    flush_colors::<N>(gb, perspective, encoding);
                 }
             }
-            k += run;
         }
     }
     gb.colors = cache;
@@ -841,7 +898,6 @@ fn geometry_pass<const N: usize>(
     gb: &mut GBuffer,
 ) -> usize {
     let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
-    let width = (rect[2] - rect[0] + 1) as usize;
     let mut count = 0;
     // A triangle's pixels lie on several rows, with other triangles' in between: a
     // direct-mapped cache by id keeps each triangle's constants for its next row.
@@ -850,60 +906,44 @@ fn geometry_pass<const N: usize>(
     let mut cache = std::mem::take(&mut gb.cache);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
     let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
-    let ctx = inputs.ctx;
-    let background = super::output::encode(ctx.settings.background, ctx.settings.encoding);
-    let packed_background = u32::from_le_bytes([background[0], background[1], background[2], 0]);
+    let packed_background = packed_background(inputs.ctx);
     gb.stage.len = 0;
-    for y in rect[1]..=rect[3] {
-        let start = ((y - rect[1]) as u32 * TILE) as usize;
-        let row = &ids[start..start + width];
-        let mut k = 0;
-        while k < width {
-            let id = row[k];
-            if id == NO_TRIANGLE {
-                // Background runs go straight into the tile's bytes.
-                let run = run_length(&ids[start + k..start + width], NO_TRIANGLE);
-                gb.rgb[start + k..start + k + run].fill(packed_background);
-                k += run;
-                continue;
-            }
-            let run = run_length(&ids[start + k..start + width], id);
-            let slot = id as usize % CACHE;
-            if cache[slot].0 != id {
-                let (chunk, tri) = inputs.lookup(id);
-                cache[slot] = (
-                    id,
-                    TriGeometry::new(inputs, chunk, tri),
-                    material_of(inputs, tri),
-                );
-            }
-            let (_, g, material) = &cache[slot];
-            let material = *material;
-            let dx0 = (rect[0] + k as i32 - g.weights.origin[0]) as f32;
-            let dy = (y - g.weights.origin[1]) as f32;
-            if run >= DIRECT_RUN {
-                let t = g.splat::<Lanes<N>>();
-                for group in (0..run).step_by(N) {
-                    let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                    let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
-                    let pixel = (start + k + group) as u16;
-                    let mut pixels = [0u16; N];
-                    for (lane, out) in pixels.iter_mut().enumerate() {
-                        *out = pixel + lane as u16;
-                    }
-                    gb.put_lanes(count, &p, &n, &[material; N], &pixels);
-                    count += (run - group).min(N);
+    for (id, at, x, y, run) in Runs::new(rect, ids) {
+        if id == NO_TRIANGLE {
+            // Background runs go straight into the tile's bytes.
+            gb.rgb[at..at + run].fill(packed_background);
+            continue;
+        }
+        let &(ref g, material) = cached(&mut cache, id, || {
+            let (chunk, tri) = inputs.lookup(id);
+            (
+                TriGeometry::new(inputs, chunk, tri),
+                material_of(inputs, tri),
+            )
+        });
+        let dx0 = (x - g.weights.origin[0]) as f32;
+        let dy = (y - g.weights.origin[1]) as f32;
+        if run >= DIRECT_RUN {
+            let t = g.splat::<Lanes<N>>();
+            for group in (0..run).step_by(N) {
+                let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
+                let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
+                let pixel = (at + group) as u16;
+                let mut pixels = [0u16; N];
+                for (lane, out) in pixels.iter_mut().enumerate() {
+                    *out = pixel + lane as u16;
                 }
-            } else {
-                for j in 0..run {
-                    gb.stage
-                        .push(g, dx0 + j as f32, dy, material, (start + k + j) as u16);
-                    if gb.stage.len == STAGE {
-                        count = flush_stage::<N>(gb, count, perspective);
-                    }
+                gb.put_lanes(count, &p, &n, &[material; N], &pixels);
+                count += (run - group).min(N);
+            }
+        } else {
+            for j in 0..run {
+                gb.stage
+                    .push(g, dx0 + j as f32, dy, material, (at + j) as u16);
+                if gb.stage.len == STAGE {
+                    count = flush_stage::<N>(gb, count, perspective);
                 }
             }
-            k += run;
         }
     }
     gb.cache = cache;
@@ -1096,7 +1136,7 @@ const CACHE: usize = 64;
 /// caches, stage and bytes [`shade_tile_gouraud_lanes`] also uses.
 pub(crate) struct GBuffer {
     /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
-    cache: Vec<(u32, TriGeometry, u32)>,
+    cache: Vec<(u32, (TriGeometry, u32))>,
     /// Gouraud: recently met triangles' ids and constants, at `id % CACHE`.
     colors: Vec<(u32, TriColors)>,
     px: Vec<f32>,
@@ -1131,7 +1171,7 @@ impl GBuffer {
             },
         };
         GBuffer {
-            cache: vec![(NO_TRIANGLE, unused, 0); CACHE],
+            cache: vec![(NO_TRIANGLE, (unused, 0)); CACHE],
             colors: vec![
                 (
                     NO_TRIANGLE,
