@@ -53,6 +53,13 @@ pub fn packed_lanes<const N: usize>(r: &[f32; N], g: &[f32; N], b: &[f32; N]) ->
 #[inline]
 pub fn fill_rgb(dst: &mut [u8], rgb: [u8; 3]) {
     debug_assert_eq!(dst.len() % 3, 0);
+    if dst.len() < 24 {
+        // Fewer than eight pixels (a small triangle's row): the words would cost more.
+        for px in dst.chunks_exact_mut(3) {
+            px.copy_from_slice(&rgb);
+        }
+        return;
+    }
     let [r, g, b] = rgb.map(u64::from);
     // The pattern from each of its three phases: r g b r g b r g | b r g b r g b r | g b r ...
     let phase = |a: u64, b: u64, c: u64| {
