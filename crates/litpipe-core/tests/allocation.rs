@@ -66,14 +66,7 @@ fn rendering_again_into_the_same_frame_allocates_nothing() {
         diffuse: Vec3::ONE,
         specular: Vec3::ONE,
     };
-    let camera = Camera {
-        eye: Vec3::new(0.0, 0.5, 4.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        projection: Projection::Perspective { fov_y: 50.0 },
-        near: 0.5,
-        far: 50.0,
-    };
+    let camera = perspective_camera(Vec3::new(0.0, 0.5, 4.0), Vec3::ZERO, 50.0, 0.5, 50.0);
     // Every renderer lives to the end: a dropped renderer's threads exit in the background,
     // and their thread-local destructors (crossbeam's epoch) allocate while another frame is
     // being counted.

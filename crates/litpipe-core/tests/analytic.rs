@@ -164,14 +164,7 @@ fn tilted_plane_errors(interpolation: Interpolation) -> (f32, usize) {
         vec![[0, 1, 2], [0, 2, 3]],
     )
     .unwrap();
-    let camera = Camera {
-        eye: Vec3::ZERO,
-        target: Vec3::new(0.0, 0.0, -1.0),
-        up: Vec3::Y,
-        projection: Projection::Perspective { fov_y: 60.0 },
-        near: 0.5,
-        far: 100.0,
-    };
+    let camera = perspective_camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 60.0, 0.5, 100.0);
     let (w, h) = (160u32, 120u32);
     let mut render = settings(w, h, Shading::Phong);
     render.interpolation = interpolation;

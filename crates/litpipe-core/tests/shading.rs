@@ -349,14 +349,7 @@ fn images_are_identical_on_every_simd_level() {
     // Phong evaluates the equation per pixel, Gouraud per vertex, flat per triangle: each at
     // the renderer's SIMD level. Pixels interpolate through 1/w under a perspective camera
     // (or in screen space, the lecture's artifact), and with w = 1 under an orthographic one.
-    let perspective = Camera {
-        eye: Vec3::new(0.4, 0.3, 3.2),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        projection: Projection::Perspective { fov_y: 50.0 },
-        near: 0.5,
-        far: 20.0,
-    };
+    let perspective = perspective_camera(Vec3::new(0.4, 0.3, 3.2), Vec3::ZERO, 50.0, 0.5, 20.0);
     let (ortho, perspective_correct, screen) = (
         None,
         Some(Interpolation::Perspective),
@@ -548,14 +541,13 @@ fn clipped_ground_scene(shading: Shading, with_hidden: bool, light_color: Vec3) 
     r.viewer = Viewer::Infinite;
     // Looking down at 45 degrees from 1 above the ground, with the near plane 1.2 away: the
     // lower part of the view cuts the ground, so clipped triangles fill the bottom rows.
-    let camera = Camera {
-        eye: Vec3::new(0.0, 0.0, 3.0),
-        target: Vec3::new(0.0, -1.0, 2.0),
-        up: Vec3::Y,
-        projection: Projection::Perspective { fov_y: 90.0 },
-        near: 1.2,
-        far: 50.0,
-    };
+    let camera = perspective_camera(
+        Vec3::new(0.0, 0.0, 3.0),
+        Vec3::new(0.0, -1.0, 2.0),
+        90.0,
+        1.2,
+        50.0,
+    );
     let light = Light {
         kind: LightKind::Directional {
             direction: -Vec3::Y,

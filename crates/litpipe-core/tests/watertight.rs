@@ -7,7 +7,6 @@ mod common;
 use common::*;
 use litpipe::Mesh;
 use litpipe::glam::Vec3;
-use litpipe::scene::{Camera, Projection};
 
 /// A fan of `n` triangles around `centre` with vertices at random angles on a circle.
 fn fan(rng: &mut Rng, centre: Vec3, radius: f32, n: usize, z: impl Fn(Vec3) -> f32) -> Mesh {
@@ -130,14 +129,7 @@ fn fans_crossing_the_near_plane_cover_the_ground_once() {
         let (p, _, t) = flat.into_parts();
         let ground: Vec<Vec3> = p.iter().map(|q| Vec3::new(q.x, -1.0, q.y)).collect();
         let mesh = Mesh::new(ground, t).unwrap();
-        let camera = Camera {
-            eye: Vec3::ZERO,
-            target: Vec3::new(0.0, -0.3, -1.0),
-            up: Vec3::Y,
-            projection: Projection::Perspective { fov_y: 70.0 },
-            near: 0.1,
-            far: 1000.0,
-        };
+        let camera = perspective_camera(Vec3::ZERO, Vec3::new(0.0, -0.3, -1.0), 70.0, 0.1, 1000.0);
         let (w, h) = (160, 120);
         let counts = coverage(mesh, camera, w, h);
         assert!(

@@ -35,6 +35,19 @@ pub fn ortho_camera(height: f32) -> Camera {
     }
 }
 
+/// A perspective camera at `eye` looking at `target`, y up, with a vertical field of view of
+/// `fov_y` degrees and the depth range `near..far`.
+pub fn perspective_camera(eye: Vec3, target: Vec3, fov_y: f32, near: f32, far: f32) -> Camera {
+    Camera {
+        eye,
+        target,
+        up: Vec3::Y,
+        projection: Projection::Perspective { fov_y },
+        near,
+        far,
+    }
+}
+
 pub fn settings(width: u32, height: u32, shading: Shading) -> RenderSettings {
     RenderSettings {
         width,
