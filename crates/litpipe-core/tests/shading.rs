@@ -649,3 +649,36 @@ fn colour_only_images_are_identical_for_every_thread_count_and_encoding() {
         }
     }
 }
+
+#[test]
+fn asking_for_more_outputs_changes_no_colour() {
+    // The colour-only path (runs, G-buffer passes) and the path that also writes other
+    // outputs (a pixel at a time) must give the same bytes, here with perspective-correct
+    // weights over many small triangles, where two ways of interpolating would part.
+    let mesh = smooth_sphere(1.0, 70, 71);
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let s = scene(
+            settings(960, 540, shading),
+            perspective_camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0, 0.1, 20.0),
+            vec![object(mesh.clone(), shiny())],
+            point_and_directional(),
+            Vec3::splat(0.2),
+        );
+        let colour = common::render(&s, 2, Outputs::default());
+        assert!(colour.stats.pixels_shaded > 5000);
+        let more = Outputs {
+            linear: true,
+            depth: true,
+            normal: true,
+            ..Outputs::default()
+        };
+        let with_more = common::render(&s, 2, more);
+        let differing = colour
+            .color
+            .iter()
+            .zip(&with_more.color)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "{shading:?}");
+    }
+}

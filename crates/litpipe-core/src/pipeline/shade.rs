@@ -382,13 +382,9 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Vec3
     let (chunk, tri) = inputs.lookup(id);
     match ctx.settings.shading {
         Shading::Flat => chunk.flat_colors[(id & 0xffff) as usize],
-        Shading::Gouraud => {
-            let corners = Corners::of(chunk, tri);
-            let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
-            let colors = gouraud_colors(inputs, tri);
-            let [i0, i1, i2] = corners.vertices;
-            w.x * colors[i0] + w.y * colors[i1] + w.z * colors[i2]
-        }
+        // The colour-only paths' own interpolation, so that asking for more outputs changes
+        // no colour.
+        Shading::Gouraud => TriColors::new(inputs, chunk, tri).at(x, y),
         Shading::Phong => {
             let (p, n) = geometry(inputs, chunk, tri, x, y);
             illuminate(
