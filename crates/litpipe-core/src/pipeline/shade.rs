@@ -237,22 +237,6 @@ impl<R: Real> LaneWeights<R> {
     }
 }
 
-/// Weight planes from fields `base..base + 12` of the stage, lanes `at..at + N`.
-#[inline(always)]
-fn staged_weights<const N: usize>(
-    fields: &[[f32; STAGE]; 32],
-    base: usize,
-    at: usize,
-) -> LaneWeights<Lanes<N>> {
-    let v3 = |i: usize| staged_v3::<N>(fields, base + i, at);
-    LaneWeights {
-        l0: v3(0),
-        ldx: v3(3),
-        ldy: v3(6),
-        inv_w: v3(9),
-    }
-}
-
 impl WeightPlanes {
     /// The planes in every lane.
     #[inline(always)]
@@ -263,17 +247,6 @@ impl WeightPlanes {
             ldy: V3::splat(self.ldy),
             inv_w: V3::splat(self.inv_w),
         }
-    }
-}
-
-/// Three staged fields from `i` on as a vector of lanes `at..at + N`.
-#[inline(always)]
-fn staged_v3<const N: usize>(fields: &[[f32; STAGE]; 32], i: usize, at: usize) -> V3<Lanes<N>> {
-    let lanes = |i: usize| Lanes::<N>(fields[i][at..at + N].try_into().expect("N lanes"));
-    V3 {
-        x: lanes(i),
-        y: lanes(i + 1),
-        z: lanes(i + 2),
     }
 }
 
@@ -807,14 +780,13 @@ fn flush_colors<const N: usize>(
 ) {
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
-        let f = &*gb.stage.fields;
-        let lanes = |i: usize| Lanes::<N>(f[i][base..base + N].try_into().expect("N lanes"));
-        let v3 = |i: usize| staged_v3::<N>(f, i, base);
+        let st = &*gb.stage.fields;
         let t = LaneColors {
-            w: staged_weights::<N>(f, 0, base),
-            c: [v3(12), v3(15), v3(18)],
+            w: st.weights::<N>(base),
+            c: [st.v3::<N>(12, base), st.v3(15, base), st.v3(18, base)],
         };
-        let c = t.at(lanes(30), lanes(31), perspective);
+        let (dx, dy) = st.offsets::<N>(base);
+        let c = t.at(dx, dy, perspective);
         let packed = encode_lanes(&c, encoding);
         let pixels = &gb.stage.pixel[base..(base + N).min(len)];
         for (&pixel, rgb) in pixels.iter().zip(packed) {
@@ -952,15 +924,14 @@ fn geometry_pass<const N: usize>(
 fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: bool) -> usize {
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
-        let f = &*gb.stage.fields;
-        let lanes = |i: usize| Lanes::<N>(f[i][base..base + N].try_into().expect("N lanes"));
-        let v3 = |i: usize| staged_v3::<N>(f, i, base);
+        let st = &*gb.stage.fields;
         let t = LaneTriangle {
-            w: staged_weights::<N>(f, 0, base),
-            p: [v3(12), v3(15), v3(18)],
-            n: [v3(21), v3(24), v3(27)],
+            w: st.weights::<N>(base),
+            p: [st.v3::<N>(12, base), st.v3(15, base), st.v3(18, base)],
+            n: [st.v3::<N>(21, base), st.v3(24, base), st.v3(27, base)],
         };
-        let (p, n) = t.at(lanes(30), lanes(31), perspective);
+        let (dx, dy) = st.offsets::<N>(base);
+        let (p, n) = t.at(dx, dy, perspective);
         let pixels: [u16; N] = gb.stage.pixel[base..base + N].try_into().expect("N lanes");
         let materials: [u32; N] = gb.stage.material[base..base + N]
             .try_into()
@@ -1070,7 +1041,7 @@ const STAGE: usize = 64;
 /// 12-20 the corners' positions, 21-29 their normals; for Gouraud ([`flush_colors`]) 12-20
 /// are the corners' colours. Fields 30-31 are `dx, dy`.
 struct Stage {
-    fields: Box<[[f32; STAGE]; 32]>,
+    fields: Box<StageFields>,
     pixel: [u16; STAGE],
     material: [u32; STAGE],
     len: usize,
@@ -1079,49 +1050,90 @@ struct Stage {
 impl Stage {
     fn new() -> Self {
         Stage {
-            fields: Box::new([[1.0; STAGE]; 32]),
+            fields: Box::new(StageFields([[1.0; STAGE]; 32])),
             pixel: [0; STAGE],
             material: [0; STAGE],
             len: 0,
         }
     }
 
+    /// Phong: a pixel with its triangle's weight planes, positions and normals.
     #[inline(always)]
     fn push(&mut self, g: &TriGeometry, dx: f32, dy: f32, material: u32, pixel: u16) {
-        let i = self.len;
         let w = &g.weights;
-        let vectors = [
-            w.l0, w.ldx, w.ldy, w.inv_w, g.p[0], g.p[1], g.p[2], g.n[0], g.n[1], g.n[2],
-        ];
+        self.push_fields(
+            [
+                w.l0, w.ldx, w.ldy, w.inv_w, g.p[0], g.p[1], g.p[2], g.n[0], g.n[1], g.n[2],
+            ],
+            dx,
+            dy,
+            pixel,
+        );
+        self.material[self.len - 1] = material;
+    }
+
+    /// Gouraud: a pixel with its triangle's weight planes and colours.
+    #[inline(always)]
+    fn push_colors(&mut self, t: &TriColors, dx: f32, dy: f32, pixel: u16) {
+        let w = &t.weights;
+        self.push_fields(
+            [w.l0, w.ldx, w.ldy, w.inv_w, t.c[0], t.c[1], t.c[2]],
+            dx,
+            dy,
+            pixel,
+        );
+    }
+
+    /// Appends a pixel: `vectors` from field 0 on, three fields each, and `dx, dy`.
+    #[inline(always)]
+    fn push_fields<const K: usize>(&mut self, vectors: [Vec3; K], dx: f32, dy: f32, pixel: u16) {
+        let i = self.len;
         for (k, v) in vectors.iter().enumerate() {
-            self.fields[3 * k][i] = v.x;
-            self.fields[3 * k + 1][i] = v.y;
-            self.fields[3 * k + 2][i] = v.z;
+            self.fields.0[3 * k][i] = v.x;
+            self.fields.0[3 * k + 1][i] = v.y;
+            self.fields.0[3 * k + 2][i] = v.z;
         }
-        self.fields[30][i] = dx;
-        self.fields[31][i] = dy;
-        self.material[i] = material;
+        self.fields.0[30][i] = dx;
+        self.fields.0[31][i] = dy;
         self.pixel[i] = pixel;
         self.len = i + 1;
     }
 }
 
-impl Stage {
-    /// Gouraud: fields 0-11 the weight planes and `1 / w`, 12-20 the corners' colours.
+/// The stage's 32 fields of [`STAGE`] pixels each.
+struct StageFields([[f32; STAGE]; 32]);
+
+impl StageFields {
+    /// Fields `field..field + 3` of pixels `at..at + N` as a vector of lanes.
     #[inline(always)]
-    fn push_colors(&mut self, t: &TriColors, dx: f32, dy: f32, pixel: u16) {
-        let i = self.len;
-        let w = &t.weights;
-        let vectors = [w.l0, w.ldx, w.ldy, w.inv_w, t.c[0], t.c[1], t.c[2]];
-        for (k, v) in vectors.iter().enumerate() {
-            self.fields[3 * k][i] = v.x;
-            self.fields[3 * k + 1][i] = v.y;
-            self.fields[3 * k + 2][i] = v.z;
+    fn v3<const N: usize>(&self, field: usize, at: usize) -> V3<Lanes<N>> {
+        V3 {
+            x: self.lanes(field, at),
+            y: self.lanes(field + 1, at),
+            z: self.lanes(field + 2, at),
         }
-        self.fields[30][i] = dx;
-        self.fields[31][i] = dy;
-        self.pixel[i] = pixel;
-        self.len = i + 1;
+    }
+
+    /// The weight planes (fields 0-11) of pixels `at..at + N`.
+    #[inline(always)]
+    fn weights<const N: usize>(&self, at: usize) -> LaneWeights<Lanes<N>> {
+        LaneWeights {
+            l0: self.v3(0, at),
+            ldx: self.v3(3, at),
+            ldy: self.v3(6, at),
+            inv_w: self.v3(9, at),
+        }
+    }
+
+    /// `dx, dy` (fields 30-31) of pixels `at..at + N`.
+    #[inline(always)]
+    fn offsets<const N: usize>(&self, at: usize) -> (Lanes<N>, Lanes<N>) {
+        (self.lanes(30, at), self.lanes(31, at))
+    }
+
+    #[inline(always)]
+    fn lanes<const N: usize>(&self, field: usize, at: usize) -> Lanes<N> {
+        Lanes(self.0[field][at..at + N].try_into().expect("N lanes"))
     }
 }
 
