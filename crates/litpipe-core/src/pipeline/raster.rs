@@ -167,15 +167,11 @@ fn raster_tile_with(
                     continue;
                 }
                 if count_coverage {
-                    let inside = |k: usize| {
-                        let k = k as i32;
-                        ((q[0] + a[0] * k) | (q[1] + a[1] * k) | (q[2] + a[2] * k)) >= 0
-                    };
                     for (k, c) in buf.coverage[start + first..start + end]
                         .iter_mut()
                         .enumerate()
                     {
-                        *c += u32::from(inside(first + k));
+                        *c += u32::from(inside(q, a, (first + k) as i32));
                     }
                 }
                 // Whole windows of `WINDOW` pixels, so that the loops below run only their
@@ -191,12 +187,9 @@ fn raster_tile_with(
                 if n <= SPAN_MIN {
                     for i in 0..len {
                         let k = (first + i) as i32;
-                        // Wrapping: pixels past the row may overflow, and are masked.
-                        let e = |j: usize| q[j].wrapping_add(a[j].wrapping_mul(k));
-                        let inside = (k < end) & ((e(0) | e(1) | e(2)) >= 0);
                         // Through i32: a u64 to f32 conversion does not vectorise.
                         let z = z_row + k as f32 * dzdx;
-                        let closer = inside & (z < depth[i]);
+                        let closer = (k < end) & inside(q, a, k) & (z < depth[i]);
                         depth[i] = if closer { z } else { depth[i] };
                         ids[i] = if closer { id } else { ids[i] };
                     }
@@ -212,6 +205,15 @@ fn raster_tile_with(
             }
         }
     }
+}
+
+/// Whether pixel `k` of a row is inside all three edges: `q_i + a_i k >= 0`, with `q` the
+/// row's edge functions shifted to whole pixels. Wrapping, because the windows also compute
+/// pixels past the row's end, which may overflow and are masked; within a row nothing does.
+#[inline(always)]
+fn inside(q: [i32; 3], a: [i32; 3], k: i32) -> bool {
+    let e = |j: usize| q[j].wrapping_add(a[j].wrapping_mul(k));
+    (e(0) | e(1) | e(2)) >= 0
 }
 
 /// Pixels of a row the rasterizer tests and writes at once; the tile buffers have this many

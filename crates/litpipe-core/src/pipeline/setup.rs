@@ -164,7 +164,7 @@ impl TriSetup {
     /// The top-left rule's bias of edge `i`: 0 for a top or left edge, -1 otherwise.
     #[inline(always)]
     pub fn bias(&self, i: usize) -> i64 {
-        -(((self.flags >> i) & 1) as i64)
+        bias(self.flags, i)
     }
 
     /// Whether the triangle faces away from the eye.
@@ -379,6 +379,13 @@ pub(crate) fn project(p: Vec4, viewport: &Viewport) -> Option<ScreenVertex> {
     })
 }
 
+/// The top-left rule's bias of edge `i` for [`TriSetup::flags`] `flags`: 0 for a top or left
+/// edge, -1 otherwise.
+#[inline(always)]
+fn bias(flags: u8, i: usize) -> i64 {
+    -(((flags >> i) & 1) as i64)
+}
+
 /// `TriSetup::flags` bit: vertices 1 and 2 were swapped to make the area positive.
 const SWAPPED: u8 = 16;
 
@@ -450,9 +457,7 @@ fn setup_triangle(
     // set-up record, bin entries and a visit in the tile stage. The same test as the
     // rasterizer's, so no covered pixel is lost.
     if x1 - x0 <= 1 && y1 - y0 <= 1 {
-        let covers = |x: i32, y: i32| {
-            (0..3).all(|i| edges[i].at_pixel(x, y) - i64::from((flags >> i) & 1) >= 0)
-        };
+        let covers = |x: i32, y: i32| (0..3).all(|i| edges[i].at_pixel(x, y) + bias(flags, i) >= 0);
         let any = covers(x0, y0) || covers(x1, y0) || covers(x0, y1) || covers(x1, y1);
         if !any {
             return None;
