@@ -153,11 +153,8 @@ pub(crate) fn run(
     } else {
         0
     };
-    vertices.needed.truncate(blocks);
-    vertices
-        .needed
-        .iter()
-        .for_each(|b| b.store(false, Ordering::Relaxed));
+    // Cleared and refilled in the memory it already has.
+    vertices.needed.clear();
     vertices
         .needed
         .resize_with(blocks, || AtomicBool::new(false));
@@ -173,14 +170,14 @@ pub(crate) fn run(
         // Normals by the inverse transpose (the contract; Foley and van Dam 5.6).
         let normal_from_model = Mat3::from_mat4(eye_from_model).inverse().transpose();
         let mirrored = Mat3::from_mat4(eye_from_model).determinant() < 0.0;
-        objects.push(ObjectInfo {
+        let info = ObjectInfo {
             material: object_index as u32,
             mirrored,
             vertex_base: base as u32,
             triangle_base: triangle_base as u32,
             clip_from_model,
-        });
-        let info = objects[objects.len() - 1];
+        };
+        objects.push(info);
         let material = &ctx.materials[object_index];
 
         let range = base..base + n;
