@@ -44,11 +44,13 @@ pub enum SimdLevel {
     Avx512,
 }
 
+#[cfg(target_arch = "x86_64")]
+use std::arch::is_x86_feature_detected as has;
+
 /// The bit-manipulation extensions every CPU with AVX2 has (Haswell and later), which the
 /// AVX2 and AVX-512 functions are also compiled with.
 #[cfg(target_arch = "x86_64")]
 fn x86_bit_features() -> bool {
-    use std::arch::is_x86_feature_detected as has;
     has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt")
 }
 
@@ -66,13 +68,9 @@ impl SimdLevel {
         match self {
             SimdLevel::Scalar | SimdLevel::Lanes8 => true,
             #[cfg(target_arch = "x86_64")]
-            SimdLevel::Avx2 => {
-                use std::arch::is_x86_feature_detected as has;
-                has!("avx2") && has!("fma") && x86_bit_features()
-            }
+            SimdLevel::Avx2 => has!("avx2") && has!("fma") && x86_bit_features(),
             #[cfg(target_arch = "x86_64")]
             SimdLevel::Avx512 => {
-                use std::arch::is_x86_feature_detected as has;
                 has!("avx512f")
                     && has!("avx512vl")
                     && has!("avx512bw")
