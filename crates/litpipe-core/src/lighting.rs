@@ -298,7 +298,7 @@ pub fn illuminate_lanes<R: Real>(
             } => {
                 let to_light = V3::splat(position) - p;
                 let d = to_light.length();
-                (to_light / d, attenuation_lanes(abc, d), one, d)
+                (to_light * (one / d), attenuation_lanes(abc, d), one, d)
             }
             EyeGeometry::Spot {
                 position,
@@ -309,7 +309,7 @@ pub fn illuminate_lanes<R: Real>(
             } => {
                 let to_light = V3::splat(position) - p;
                 let d = to_light.length();
-                let l = to_light / d;
+                let l = to_light * (one / d);
                 let cos_axis = (-l).dot(V3::splat(axis));
                 let spot = R::where_ge(
                     cos_axis,

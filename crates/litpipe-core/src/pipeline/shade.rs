@@ -225,12 +225,7 @@ impl<R: Real> LaneWeights<R> {
         let l = self.l0 + self.ldx * dx + self.ldy * dy;
         if perspective {
             let q = l * self.inv_w;
-            let sum = q.x + q.y + q.z;
-            V3 {
-                x: q.x / sum,
-                y: q.y / sum,
-                z: q.z / sum,
-            }
+            q * (R::splat(1.0) / (q.x + q.y + q.z))
         } else {
             l
         }
