@@ -349,15 +349,16 @@ fn exp2(y: f32) -> f32 {
     // whose checks for NaN and overflow keep a loop over lanes from vectorising.
     // Safety: y + 128.5 lies in [1.5, 255.5] after the clamp, finite and in range of i32.
     let k = unsafe { (y + 128.5).to_int_unchecked::<i32>() } - 128;
-    let f = (y - k as f32) * std::f32::consts::LN_2;
-    // e^f by its Taylor series to f^7 (error below 6e-9 for |f| <= ln(2)/2).
-    let ef = 1.0
-        + f * (1.0
-            + f * (0.5
-                + f * (1.0 / 6.0
-                    + f * (1.0 / 24.0
-                        + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
-    let r = ef * f32::from_bits(((k + 127) as u32) << 23);
+    let f = y - k as f32;
+    // 2^f = 1 + f P(f) for |f| <= 1/2, with the minimax polynomial of Cephes' `exp2f`
+    // (Moshier 1992; relative error below 2e-7).
+    let p = 1.535_336_2e-4;
+    let p = p * f + 1.339_887_4e-3;
+    let p = p * f + 9.618_438e-3;
+    let p = p * f + 5.550_332_5e-2;
+    let p = p * f + 2.402_264_8e-1;
+    let p = p * f + 6.931_472e-1;
+    let r = (1.0 + f * p) * f32::from_bits(((k + 127) as u32) << 23);
     if underflow { 0.0 } else { r }
 }
 
