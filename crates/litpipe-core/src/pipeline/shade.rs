@@ -891,6 +891,14 @@ fn geometry_pass<const N: usize>(
             for group in (0..run).step_by(N) {
                 let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
                 let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
+                if run - group >= N {
+                    // A whole group of one triangle: lit here, without the trip through the
+                    // G-buffer (the same operations per lane as `light_groups`).
+                    let m = material_splat(&inputs.ctx.materials[material as usize]);
+                    let packed = light_packed(inputs.ctx, p, n, &m);
+                    gb.rgb[at + group..at + group + N].copy_from_slice(&packed);
+                    continue;
+                }
                 let pixel = (at + group) as u16;
                 let mut pixels = [0u16; N];
                 for (lane, out) in pixels.iter_mut().enumerate() {
@@ -971,7 +979,6 @@ fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
 /// function. The G-buffer is padded to a multiple of [`GROUP`] pixels.
 #[inline(always)]
 fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    let encoding = ctx.settings.encoding;
     // The entries as groups of `N`, checked once here rather than at every group.
     let padded = count.next_multiple_of(N);
     let (px, py, pz) = (
@@ -1006,14 +1013,24 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         } else {
             material_gather(ctx, mats)
         };
-        let c =
-            illuminate_lanes(p, n, &m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
-        for (&pixel, packed) in pixels[g].iter().zip(encode_lanes(&c, encoding)) {
+        for (&pixel, packed) in pixels[g].iter().zip(light_packed(ctx, p, n, &m)) {
             // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
             debug_assert!(u32::from(pixel) < TILE * TILE);
             rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
         }
     }
+}
+
+/// The equation at `N` points, encoded and packed as [`encode_lanes`] packs them.
+#[inline(always)]
+fn light_packed<const N: usize>(
+    ctx: &FrameContext,
+    p: V3<Lanes<N>>,
+    n: V3<Lanes<N>>,
+    m: &crate::lighting::LaneMaterial<Lanes<N>>,
+) -> [u32; N] {
+    let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    encode_lanes(&c, ctx.settings.encoding)
 }
 
 /// The first `len` entries of `a` (a multiple of `N`) as groups of `N`.
