@@ -4,7 +4,8 @@
 //! Front faces wind counter-clockwise as seen from outside, so the face normal of the triangle
 //! `[a, b, c]` is `(B - A) x (C - A)` (slide 23).
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
+use std::sync::OnceLock;
 
 /// Why a mesh could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -43,12 +44,35 @@ pub enum MeshError {
 }
 
 /// An indexed triangle mesh.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Clone, Default)]
 pub struct Mesh {
     positions: Vec<Vec3>,
     /// One unit normal per vertex, or empty when the mesh has none yet.
     normals: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
+    /// The triangles' [`Cluster`]s, built the first time a renderer asks for them; they depend
+    /// on the positions and triangles only, which never change once the mesh is built.
+    clusters: OnceLock<Vec<Cluster>>,
+}
+
+impl PartialEq for Mesh {
+    /// Meshes are equal when their arrays are: whether the clusters were built yet does not
+    /// matter.
+    fn eq(&self, other: &Self) -> bool {
+        self.positions == other.positions
+            && self.normals == other.normals
+            && self.triangles == other.triangles
+    }
+}
+
+impl std::fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mesh")
+            .field("positions", &self.positions)
+            .field("normals", &self.normals)
+            .field("triangles", &self.triangles)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Mesh {
@@ -95,6 +119,7 @@ impl Mesh {
             positions,
             normals,
             triangles,
+            clusters: OnceLock::new(),
         })
     }
 
@@ -133,6 +158,18 @@ impl Mesh {
         )
     }
 
+    /// The [`Cluster`] of every [`CLUSTER`] consecutive triangles (the last may hold fewer),
+    /// built on first use.
+    pub(crate) fn clusters(&self) -> &[Cluster] {
+        self.clusters.get_or_init(|| {
+            use rayon::prelude::*;
+            self.triangles
+                .par_chunks(CLUSTER)
+                .map(|tris| Cluster::of(&self.positions, tris))
+                .collect()
+        })
+    }
+
     /// Replaces the normals (one per vertex, already unit length).
     pub(crate) fn set_normals_unchecked(&mut self, normals: Vec<Vec3>) {
         debug_assert_eq!(normals.len(), self.positions.len());
@@ -142,6 +179,96 @@ impl Mesh {
     /// Splits the parts into their arrays.
     pub fn into_parts(self) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
         (self.positions, self.normals, self.triangles)
+    }
+}
+
+/// Consecutive triangles per [`Cluster`].
+pub(crate) const CLUSTER: usize = 64;
+
+/// Where a run of [`CLUSTER`] consecutive triangles lies and which way they face: a sphere
+/// around their corners and a cone around their face normals (the normal cones of Shirman and
+/// Abi-Ezzi 1993, which meshoptimizer builds per meshlet). When the eye sees the back of every
+/// triangle the bounds allow, back-face culling drops the whole run without looking at its
+/// triangles one by one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cluster {
+    center: Vec3,
+    radius: f32,
+    /// The unit mean of the triangles' unit face normals.
+    axis: Vec3,
+    /// The sine of the largest angle between `axis` and a face normal; 2 where no bound holds
+    /// (normals over more than a hemisphere, or a triangle without a normal).
+    sin_spread: f32,
+}
+
+/// The relative slack of [`Cluster::faces_away`], far above the rounding of its `f32`
+/// arithmetic: a cluster within this of a silhouette is left to the exact per-triangle test.
+const CLUSTER_SLACK: f32 = 1e-3;
+
+impl Cluster {
+    /// The bounds of triangles `tris` of a mesh with vertex positions `positions`.
+    fn of(positions: &[Vec3], tris: &[[u32; 3]]) -> Self {
+        let corner = |t: &[u32; 3]| t.map(|i| positions[i as usize]);
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for p in tris.iter().flat_map(corner) {
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+        let center = 0.5 * (lo + hi);
+        let radius = tris
+            .iter()
+            .flat_map(corner)
+            .map(|p| p.distance(center))
+            .fold(0.0f32, f32::max);
+        let unit_normal = |t: &[u32; 3]| {
+            let [a, b, c] = corner(t);
+            (b - a).cross(c - a).try_normalize()
+        };
+        let none = Cluster {
+            center,
+            radius,
+            axis: Vec3::ZERO,
+            sin_spread: 2.0,
+        };
+        let mut sum = Vec3::ZERO;
+        for t in tris {
+            match unit_normal(t) {
+                Some(n) => sum += n,
+                None => return none,
+            }
+        }
+        let Some(axis) = sum.try_normalize() else {
+            return none;
+        };
+        let cos_spread = tris
+            .iter()
+            .filter_map(unit_normal)
+            .map(|n| axis.dot(n))
+            .fold(1.0f32, f32::min);
+        if cos_spread <= 0.0 {
+            return none;
+        }
+        Cluster {
+            center,
+            radius,
+            axis,
+            sin_spread: (1.0 - cos_spread * cos_spread).max(0.0).sqrt(),
+        }
+    }
+
+    /// Whether the eye sees the back of every triangle of the cluster. `eye` is in model
+    /// space: the eye's position with `w = 1`, or for an eye at infinity the direction
+    /// towards it with `w = 0`.
+    ///
+    /// A triangle with unit normal `n` through corner `q` faces away when
+    /// `n . (eye.xyz - q eye.w) < 0`. With `d = eye.xyz - center eye.w`, every such vector
+    /// lies within `r = radius |eye.w|` of `d`; every `n` lies within the spread of `axis`,
+    /// so all of them face away when `axis . d + r < -sin(spread) (|d| + r)`. NaN (a singular
+    /// transform) culls nothing.
+    pub(crate) fn faces_away(&self, eye: Vec4) -> bool {
+        let d = eye.truncate() - self.center * eye.w;
+        let r = self.radius * eye.w.abs();
+        let reach = d.length() + r;
+        self.axis.dot(d) + r < -(self.sin_spread + CLUSTER_SLACK) * reach
     }
 }
 
@@ -173,6 +300,44 @@ mod tests {
     fn nan_position_is_an_error() {
         let err = Mesh::new(vec![Vec3::ZERO, Vec3::NAN], vec![]).unwrap_err();
         assert!(matches!(err, MeshError::NotFinite { index: 1, .. }));
+    }
+
+    #[test]
+    fn a_cluster_faces_away_only_where_every_triangle_does() {
+        // Two squares facing +z, at z = 0 and z = 1: from z = 0.5 the eye sees the front of
+        // the lower one and the back of the upper one.
+        let square = |z: f32| {
+            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec3::new(x, y, z))
+        };
+        let positions: Vec<Vec3> = [square(0.0), square(1.0)].concat();
+        let tris = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+        let c = Cluster::of(&positions, &tris);
+        assert_eq!(c.sin_spread, 0.0);
+        let at = |x: f32, y: f32, z: f32| c.faces_away(Vec4::new(x, y, z, 1.0));
+        assert!(at(0.3, 0.2, -2.0), "below both");
+        assert!(
+            !at(0.3, 0.2, 0.5),
+            "between them: the lower one faces the eye"
+        );
+        assert!(
+            !at(0.3, 0.2, -0.01),
+            "just below the lower one: within the slack"
+        );
+        assert!(!at(0.0, 0.0, 3.0), "above both");
+        // Far off to the side, nearly in their planes, but below: still within the slack.
+        assert!(!at(1e4, 0.0, -0.5));
+        // An eye at infinity: only the direction counts.
+        assert!(c.faces_away(Vec4::new(0.1, 0.0, -1.0, 0.0)));
+        assert!(!c.faces_away(Vec4::new(1.0, 0.0, 0.0, 0.0)));
+        assert!(!c.faces_away(Vec4::new(f32::NAN, 0.0, -1.0, 1.0)));
+
+        // Normals spread over more than a hemisphere (a closed cube), or a degenerate
+        // triangle: never culled.
+        let cube = crate::primitives::Primitive::Cube { size: 2.0 }.mesh();
+        let c = Cluster::of(cube.positions(), cube.triangles());
+        assert!(!c.faces_away(Vec4::new(0.0, 0.0, -100.0, 1.0)));
+        let c = Cluster::of(&positions, &[[0, 1, 2], [0, 0, 3]]);
+        assert!(!c.faces_away(Vec4::new(0.3, 0.2, -2.0, 1.0)));
     }
 
     #[test]

@@ -25,6 +25,7 @@ use super::clip::{self, ClipVertex};
 use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, batch};
 use crate::lighting::{Sample, illuminate_sample};
+use crate::mesh::CLUSTER;
 use crate::normals::face_normal;
 use crate::scene::{Cull, Shading};
 use glam::{Vec2, Vec3, Vec4};
@@ -128,7 +129,7 @@ pub(crate) const NOT_CLIPPED: u32 = u32::MAX;
 /// A triangle ready for rasterization. Kept small (112 bytes): a 1M-triangle frame writes and
 /// reads back one per visible triangle. What only some triangles need lives beside it in the
 /// [`Chunk`]: the weights of clipped triangles' corners and flat colours.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct TriSetup {
     /// Edge `i` is opposite vertex `i`; `E_i / area2` is vertex `i`'s screen-space weight.
     pub edges: [Edge; 3],
@@ -255,62 +256,73 @@ pub(crate) fn setup_chunk(
         let first = object.triangle_base as usize;
         let end = (first + mesh.len()).min(range.end);
         let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
-        for corners in &mesh[t - first..end - first] {
-            let [i0, i1, i2] = corners.map(|i| base + i as usize);
-            let codes = [
-                vertices.outcode[i0],
-                vertices.outcode[i1],
-                vertices.outcode[i2],
-            ];
-            if codes[0] & codes[1] & codes[2] != 0 {
-                continue; // Trivially outside one plane.
-            }
-            let before = out.tris.len();
-            let corner_ids = [i0 as u32, i1 as u32, i2 as u32];
-            if codes[0] | codes[1] | codes[2] == 0 {
-                // Inside the guard band and the depth range: projected once per vertex already.
-                let s = &vertices.screen;
-                if let Some(tri) = setup_triangle(
-                    [&s[i0], &s[i1], &s[i2]],
-                    viewport,
-                    mirrored,
-                    cull,
-                    (o as u32, corner_ids),
-                ) {
-                    bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
-                    out.tris.push(tri);
-                    if gouraud {
-                        vertices.mark_needed(corner_ids);
-                    }
+        let clusters = triangles.scene.objects[o].mesh.clusters();
+        let (mut local, local_end) = (t - first, end - first);
+        while local < local_end {
+            let cluster = local / CLUSTER;
+            let stop = ((cluster + 1) * CLUSTER).min(local_end);
+            // A cluster whose every triangle faces away is culled whole: each of its
+            // triangles would be (`clustered_culling_drops_only_back_faces` tests this).
+            let skip = cull == Cull::Back && clusters[cluster].faces_away(object.eye);
+            let run = if skip { &[][..] } else { &mesh[local..stop] };
+            local = stop;
+            for corners in run {
+                let [i0, i1, i2] = corners.map(|i| base + i as usize);
+                let codes = [
+                    vertices.outcode[i0],
+                    vertices.outcode[i1],
+                    vertices.outcode[i2],
+                ];
+                if codes[0] & codes[1] & codes[2] != 0 {
+                    continue; // Trivially outside one plane.
                 }
-            } else {
-                let positions = triangles.scene.objects[o].mesh.positions();
-                let c = corners.map(|i| object.clip(positions[i as usize]));
-                let clipped = clip::clip_triangle(c, codes, viewport.guard);
-                for corners in clipped.triangles() {
-                    let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
-                    let [Some(a), Some(b), Some(c)] = projected else {
-                        continue;
-                    };
-                    let Some(mut tri) = setup_triangle(
-                        [&a, &b, &c],
+                let before = out.tris.len();
+                let corner_ids = [i0 as u32, i1 as u32, i2 as u32];
+                if codes[0] | codes[1] | codes[2] == 0 {
+                    // Inside the guard band and the depth range: projected once per vertex already.
+                    let s = &vertices.screen;
+                    if let Some(tri) = setup_triangle(
+                        [&s[i0], &s[i1], &s[i2]],
                         viewport,
                         mirrored,
                         cull,
                         (o as u32, corner_ids),
-                    ) else {
-                        continue;
-                    };
-                    let mut bary = corners.map(|c| c.bary);
-                    if tri.flags & SWAPPED != 0 {
-                        bary.swap(1, 2);
+                    ) {
+                        bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
+                        out.tris.push(tri);
+                        if gouraud {
+                            vertices.mark_needed(corner_ids);
+                        }
                     }
-                    tri.clipped = out.clipped_bary.len() as u32;
-                    out.clipped_bary.push(bary);
-                    bin_triangle(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
-                    out.tris.push(tri);
-                    if gouraud {
-                        vertices.mark_needed(corner_ids);
+                } else {
+                    let positions = triangles.scene.objects[o].mesh.positions();
+                    let c = corners.map(|i| object.clip(positions[i as usize]));
+                    let clipped = clip::clip_triangle(c, codes, viewport.guard);
+                    for corners in clipped.triangles() {
+                        let projected = corners.map(|c: ClipVertex| project(c.position, viewport));
+                        let [Some(a), Some(b), Some(c)] = projected else {
+                            continue;
+                        };
+                        let Some(mut tri) = setup_triangle(
+                            [&a, &b, &c],
+                            viewport,
+                            mirrored,
+                            cull,
+                            (o as u32, corner_ids),
+                        ) else {
+                            continue;
+                        };
+                        let mut bary = corners.map(|c| c.bary);
+                        if tri.flags & SWAPPED != 0 {
+                            bary.swap(1, 2);
+                        }
+                        tri.clipped = out.clipped_bary.len() as u32;
+                        out.clipped_bary.push(bary);
+                        bin_triangle(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
+                        out.tris.push(tri);
+                        if gouraud {
+                            vertices.mark_needed(corner_ids);
+                        }
                     }
                 }
             }
@@ -640,6 +652,174 @@ mod tests {
             vertex(cx + 100, cy),
         ]);
         assert!(bottom.is_none());
+    }
+
+    /// The set-up triangles of every chunk of `scene`, each with the clipped weights of its
+    /// corners if it was clipped.
+    fn set_up(scene: &crate::scene::Scene) -> Vec<(TriSetup, Option<[Vec3; 3]>)> {
+        let ctx = FrameContext::new(
+            scene,
+            super::super::Outputs::default(),
+            super::super::SimdLevel::Scalar,
+            Vec::new(),
+            Vec::new(),
+        );
+        let viewport = Viewport::new(scene.render.width, scene.render.height);
+        let (mut vertices, mut objects) = (VertexStream::default(), Vec::new());
+        super::super::vertex::run(scene, &ctx, &viewport, &mut vertices, &mut objects);
+        let triangles = Triangles::new(scene, &objects);
+        let mut all = Vec::new();
+        let mut chunk = Chunk::default();
+        for start in (0..triangles.len()).step_by(CHUNK) {
+            let end = (start + CHUNK).min(triangles.len());
+            setup_chunk(
+                start..end,
+                &ctx,
+                &viewport,
+                &vertices,
+                triangles,
+                &mut chunk,
+            );
+            all.extend(chunk.tris.iter().map(|t| {
+                let bary = chunk.bary(t).copied();
+                (TriSetup { clipped: 0, ..*t }, bary)
+            }));
+        }
+        all
+    }
+
+    #[test]
+    fn clustered_culling_drops_only_back_faces() {
+        use crate::primitives::Primitive;
+        use crate::scene::{Camera, Object, Projection, Scene, Transform};
+        use glam::Vec3;
+        // Closed and open meshes, fine and coarse, and a sphere with jittered vertices, whose
+        // clusters' normals spread irregularly.
+        let mut meshes = vec![
+            Primitive::Sphere {
+                radius: 1.0,
+                segments: 96,
+                rings: 48,
+            }
+            .mesh(),
+            Primitive::Torus {
+                radius: 1.0,
+                tube_radius: 0.3,
+                segments: 64,
+                tube_segments: 32,
+            }
+            .mesh(),
+            Primitive::Teapot {
+                size: 1.0,
+                tessellation: 8,
+            }
+            .mesh(),
+            Primitive::Cube { size: 2.0 }.mesh(),
+        ];
+        let mut seed = 12345u64;
+        let mut random = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) - 0.5
+        };
+        let (positions, _, triangles) = meshes[0].clone().into_parts();
+        let jittered = positions
+            .iter()
+            .map(|p| *p * (1.0 + 0.2 * random()))
+            .collect();
+        meshes.push(crate::Mesh::new(jittered, triangles).unwrap());
+
+        let transforms = [
+            Transform::default(),
+            Transform {
+                scale: Vec3::new(2.0, 0.5, 1.0),
+                rotate: Vec3::new(30.0, 70.0, -10.0),
+                translate: Vec3::new(0.3, -0.2, 0.5),
+            },
+            // Mirrored: front and back are swapped back on screen.
+            Transform {
+                scale: Vec3::new(-1.0, 1.0, 1.5),
+                rotate: Vec3::new(0.0, 40.0, 20.0),
+                translate: Vec3::ZERO,
+            },
+        ];
+        let cameras = [
+            (
+                Vec3::new(0.5, 1.0, 5.0),
+                Projection::Perspective { fov_y: 45.0 },
+            ),
+            // Close: triangles cross the near plane and are clipped.
+            (
+                Vec3::new(0.2, 0.1, 1.2),
+                Projection::Perspective { fov_y: 90.0 },
+            ),
+            (
+                Vec3::new(-3.0, 2.0, 1.0),
+                Projection::Orthographic { height: 3.0 },
+            ),
+            // Just outside the surface, where the horizon is near and a cluster's extent
+            // decides whether it can be culled.
+            (
+                Vec3::new(0.1, 0.05, 1.06),
+                Projection::Perspective { fov_y: 120.0 },
+            ),
+        ];
+        let mut culled_somewhere = 0;
+        for mesh in &meshes {
+            let mesh = std::sync::Arc::new(mesh.clone());
+            for transform in transforms {
+                for (eye, projection) in cameras {
+                    let mut scene = Scene {
+                        camera: Camera {
+                            eye,
+                            projection,
+                            near: 0.05,
+                            ..Camera::default()
+                        },
+                        ..Scene::default()
+                    };
+                    scene.render.width = 160;
+                    scene.render.height = 120;
+                    scene.objects.push(Object {
+                        mesh: mesh.clone(),
+                        material: Default::default(),
+                        transform,
+                    });
+                    // Without culling nothing uses the clusters: its front faces are the
+                    // reference, in the same order.
+                    scene.render.cull = Cull::None;
+                    let front: Vec<_> = set_up(&scene)
+                        .into_iter()
+                        .filter(|(t, _)| !t.back_facing())
+                        .collect();
+                    scene.render.cull = Cull::Back;
+                    let culled = set_up(&scene);
+                    assert!(culled == front, "{eye} {projection:?} {transform:?}");
+
+                    let objects_eye = {
+                        let ctx = FrameContext::new(
+                            &scene,
+                            super::super::Outputs::default(),
+                            super::super::SimdLevel::Scalar,
+                            Vec::new(),
+                            Vec::new(),
+                        );
+                        let (mut v, mut o) = (VertexStream::default(), Vec::new());
+                        let viewport = Viewport::new(160, 120);
+                        super::super::vertex::run(&scene, &ctx, &viewport, &mut v, &mut o);
+                        o[0].eye
+                    };
+                    culled_somewhere += mesh
+                        .clusters()
+                        .iter()
+                        .filter(|c| c.faces_away(objects_eye))
+                        .count();
+                }
+            }
+        }
+        // The test means something only if whole clusters were culled.
+        assert!(culled_somewhere > 250, "{culled_somewhere} clusters culled");
     }
 
     #[test]

@@ -13,7 +13,7 @@
 use super::FrameContext;
 use super::batch;
 use crate::lighting::{Sample, illuminate_sample};
-use crate::scene::{Scene, Shading};
+use crate::scene::{Projection, Scene, Shading};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -83,6 +83,10 @@ pub(crate) struct ObjectInfo {
     /// stored (they would be 16 bytes a vertex, written and mostly never read): the few
     /// triangles that need clipping compute their corners' again with [`ObjectInfo::clip`].
     pub clip_from_model: Mat4,
+    /// The eye in model space, for culling whole clusters of triangles
+    /// ([`crate::mesh::Cluster::faces_away`]): its position with `w = 1`, or for an
+    /// orthographic camera the direction towards it with `w = 0`.
+    pub eye: Vec4,
 }
 
 impl ObjectInfo {
@@ -170,12 +174,17 @@ pub(crate) fn run(
         // Normals by the inverse transpose (the contract; Foley and van Dam 5.6).
         let normal_from_model = Mat3::from_mat4(eye_from_model).inverse().transpose();
         let mirrored = Mat3::from_mat4(eye_from_model).determinant() < 0.0;
+        let eye_in_eye_space = match scene.camera.projection {
+            Projection::Perspective { .. } => Vec4::W,
+            Projection::Orthographic { .. } => Vec4::Z,
+        };
         let info = ObjectInfo {
             material: object_index as u32,
             mirrored,
             vertex_base: base as u32,
             triangle_base: triangle_base as u32,
             clip_from_model,
+            eye: eye_from_model.inverse() * eye_in_eye_space,
         };
         objects.push(info);
         let material = &ctx.materials[object_index];
