@@ -206,52 +206,46 @@ pub(crate) struct Cluster {
 const CLUSTER_SLACK: f32 = 1e-3;
 
 impl Cluster {
-    /// The bounds of triangles `tris` of a mesh with vertex positions `positions`.
+    /// The bounds of triangles `tris` (at most [`CLUSTER`]) of a mesh with vertex positions
+    /// `positions`. One pass gathers the corners and the unit face normals, a second over
+    /// those bounds them.
     fn of(positions: &[Vec3], tris: &[[u32; 3]]) -> Self {
-        let corner = |t: &[u32; 3]| t.map(|i| positions[i as usize]);
+        debug_assert!(tris.len() <= CLUSTER);
+        let mut corners = [Vec3::ZERO; 3 * CLUSTER];
+        let mut normals = [Vec3::ZERO; CLUSTER];
         let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-        for p in tris.iter().flat_map(corner) {
-            (lo, hi) = (lo.min(p), hi.max(p));
-        }
-        let center = 0.5 * (lo + hi);
-        let radius = tris
-            .iter()
-            .flat_map(corner)
-            .map(|p| p.distance(center))
-            .fold(0.0f32, f32::max);
-        let unit_normal = |t: &[u32; 3]| {
-            let [a, b, c] = corner(t);
-            (b - a).cross(c - a).try_normalize()
-        };
-        let none = Cluster {
-            center,
-            radius,
-            axis: Vec3::ZERO,
-            sin_spread: 2.0,
-        };
-        let mut sum = Vec3::ZERO;
-        for t in tris {
-            match unit_normal(t) {
-                Some(n) => sum += n,
-                None => return none,
+        let (mut sum, mut degenerate) = (Vec3::ZERO, false);
+        for (k, t) in tris.iter().enumerate() {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            corners[3 * k..3 * k + 3].copy_from_slice(&[a, b, c]);
+            (lo, hi) = (lo.min(a.min(b).min(c)), hi.max(a.max(b).max(c)));
+            match (b - a).cross(c - a).try_normalize() {
+                Some(n) => (normals[k], sum) = (n, sum + n),
+                None => degenerate = true,
             }
         }
-        let Some(axis) = sum.try_normalize() else {
-            return none;
-        };
-        let cos_spread = tris
+        let center = 0.5 * (lo + hi);
+        let radius = corners[..3 * tris.len()]
             .iter()
-            .filter_map(unit_normal)
-            .map(|n| axis.dot(n))
-            .fold(1.0f32, f32::min);
-        if cos_spread <= 0.0 {
-            return none;
-        }
+            .map(|p| p.distance_squared(center))
+            .fold(0.0f32, f32::max)
+            .sqrt();
+        let cone = match sum.try_normalize() {
+            Some(axis) if !degenerate => {
+                let cos_spread = normals[..tris.len()]
+                    .iter()
+                    .map(|n| axis.dot(*n))
+                    .fold(1.0f32, f32::min);
+                (cos_spread > 0.0).then(|| (axis, (1.0 - cos_spread * cos_spread).max(0.0).sqrt()))
+            }
+            _ => None,
+        };
+        let (axis, sin_spread) = cone.unwrap_or((Vec3::ZERO, 2.0));
         Cluster {
             center,
             radius,
             axis,
-            sin_spread: (1.0 - cos_spread * cos_spread).max(0.0).sqrt(),
+            sin_spread,
         }
     }
 

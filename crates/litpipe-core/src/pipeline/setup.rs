@@ -256,14 +256,20 @@ pub(crate) fn setup_chunk(
         let first = object.triangle_base as usize;
         let end = (first + mesh.len()).min(range.end);
         let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
-        let clusters = triangles.scene.objects[o].mesh.clusters();
+        // Built on the first frame that culls back faces.
+        let clusters = match cull {
+            Cull::Back => triangles.scene.objects[o].mesh.clusters(),
+            _ => &[],
+        };
         let (mut local, local_end) = (t - first, end - first);
         while local < local_end {
             let cluster = local / CLUSTER;
             let stop = ((cluster + 1) * CLUSTER).min(local_end);
             // A cluster whose every triangle faces away is culled whole: each of its
             // triangles would be (`clustered_culling_drops_only_back_faces` tests this).
-            let skip = cull == Cull::Back && clusters[cluster].faces_away(object.eye);
+            let skip = clusters
+                .get(cluster)
+                .is_some_and(|c| c.faces_away(object.eye));
             let run = if skip { &[][..] } else { &mesh[local..stop] };
             local = stop;
             for corners in run {
