@@ -227,12 +227,17 @@ fn cross<R: Real>(a: V3<R>, b: V3<R>) -> V3<R> {
 }
 
 /// `v` at unit length as glam's `normalize_or_zero` computes it: `v * (1 / |v|)` where that
-/// factor is positive and finite, zero elsewhere.
+/// factor is positive and finite, `+0` elsewhere (not `v * 0`, whose zeros keep the signs of
+/// `v`).
 #[inline(always)]
-fn unit_or_zero<R: Real>(v: V3<R>) -> V3<R> {
+pub(crate) fn unit_or_zero<R: Real>(v: V3<R>) -> V3<R> {
     let rcp = R::splat(1.0) / v.dot(v).sqrt();
     let factor = R::where_ge(R::splat(f32::MAX), rcp, R::where_positive(rcp, rcp));
-    v * factor
+    V3 {
+        x: R::where_positive(factor, v.x * factor),
+        y: R::where_positive(factor, v.y * factor),
+        z: R::where_positive(factor, v.z * factor),
+    }
 }
 
 /// One material in every lane.

@@ -10,8 +10,9 @@
 //! scene's meshes: [`ObjectInfo`] records where each object's vertices and triangles start, so
 //! later stages see one flat sequence of triangles in submission order without a copy.
 
-use super::FrameContext;
-use super::batch;
+use super::setup::Viewport;
+use super::{FrameContext, SimdLevel, batch};
+use crate::lanes::{Lanes, V3};
 use crate::lighting::{Sample, illuminate_sample};
 use crate::scene::{Projection, Scene, Shading};
 use glam::{Mat3, Mat4, Vec3, Vec4};
@@ -126,7 +127,7 @@ impl<'a> Triangles<'a> {
 pub(crate) fn run(
     scene: &Scene,
     ctx: &FrameContext,
-    viewport: &super::setup::Viewport,
+    viewport: &Viewport,
     vertices: &mut VertexStream,
     objects: &mut Vec<ObjectInfo>,
 ) {
@@ -200,6 +201,8 @@ pub(crate) fn run(
             .for_each(|(chunk, ((code, screen), eye_p))| {
                 let start = chunk * VERTEX_CHUNK;
                 let positions = &positions[start..start + code.len()];
+                // Scalar at every level: eight or sixteen vertices at a time measured slower
+                // (gathering and scattering the vertices costs more than the arithmetic).
                 for k in 0..code.len() {
                     let p = positions[k];
                     let c = info.clip(p);
@@ -217,11 +220,9 @@ pub(crate) fn run(
                 .enumerate()
                 .for_each(|(chunk, eye_n)| {
                     let start = chunk * VERTEX_CHUNK;
-                    for (k, out) in eye_n.iter_mut().enumerate() {
-                        *out = match normals.get(start + k) {
-                            Some(&nrm) => (normal_from_model * nrm).normalize_or_zero(),
-                            None => Vec3::ZERO,
-                        };
+                    match normals.get(start..start + eye_n.len()) {
+                        Some(normals) => eye_normals(ctx.simd, &normal_from_model, normals, eye_n),
+                        None => eye_n.fill(Vec3::ZERO),
                     }
                 });
         }
@@ -255,6 +256,70 @@ pub(crate) fn run(
         }
         base += n;
         triangle_base += mesh.triangles().len();
+    }
+}
+
+/// Eye-space unit normals of model-space normals `normals`: `m * n` at unit length, as glam's
+/// `(m * n).normalize_or_zero()` computes it, at SIMD level `simd` (the same bits at every
+/// level; glam's is the scalar reference).
+fn eye_normals(simd: SimdLevel, m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
+    match simd {
+        SimdLevel::Scalar => {
+            for (out, &n) in out.iter_mut().zip(normals) {
+                *out = (*m * n).normalize_or_zero();
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { normals_avx512(m, normals, out) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { normals_avx2(m, normals, out) }
+        }
+        _ => normals_lanes::<8>(m, normals, out),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
+fn normals_avx512(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
+    normals_lanes::<16>(m, normals, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn normals_avx2(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
+    normals_lanes::<8>(m, normals, out)
+}
+
+/// [`eye_normals`], `N` at a time: glam's `Mat3 * Vec3` (`(X x + Y y) + Z z`) and
+/// `normalize_or_zero` per lane.
+#[inline(always)]
+fn normals_lanes<const N: usize>(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
+    let cols = m.to_cols_array_2d();
+    for base in (0..out.len()).step_by(N) {
+        let len = (out.len() - base).min(N);
+        let mut n = V3::<Lanes<N>>::default();
+        for i in 0..N {
+            let q = normals[base + i.min(len - 1)];
+            (n.x.0[i], n.y.0[i], n.z.0[i]) = (q.x, q.y, q.z);
+        }
+        let mut rows = [Lanes::<N>::default(); 3];
+        for (r, out) in rows.iter_mut().enumerate() {
+            let (x, y, z) = (cols[0][r], cols[1][r], cols[2][r]);
+            *out = Lanes([x; N]) * n.x + Lanes([y; N]) * n.y + Lanes([z; N]) * n.z;
+        }
+        let unit = batch::unit_or_zero(V3 {
+            x: rows[0],
+            y: rows[1],
+            z: rows[2],
+        });
+        for (i, out) in out[base..base + len].iter_mut().enumerate() {
+            *out = unit.lane(i);
+        }
     }
 }
 
@@ -315,6 +380,51 @@ pub(crate) fn light_needed(
         light(&mut vertices.color_front, 1.0);
         if two_sided {
             light(&mut vertices.color_back, -1.0);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eye_normals_are_the_same_bits_at_every_simd_level() {
+        let mut seed = 7u64;
+        let mut random = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        };
+        // Unit, tiny, huge and zero normals, 37 of them (not a multiple of any lane count).
+        let normals: Vec<Vec3> = (0..37)
+            .map(|k| {
+                let n = Vec3::new(random(), random(), random());
+                match k % 5 {
+                    0 => Vec3::ZERO,
+                    1 => n * 1e-30,
+                    2 => n * 1e30,
+                    _ => n.normalize_or_zero(),
+                }
+            })
+            .collect();
+        for scale in [Vec3::ONE, Vec3::new(3.0, 0.2, -1.0)] {
+            let m = Mat3::from_cols(
+                Vec3::new(random(), random(), random()) * scale.x,
+                Vec3::new(random(), random(), random()) * scale.y,
+                Vec3::new(random(), random(), random()) * scale.z,
+            );
+            let mut reference = vec![Vec3::NAN; normals.len()];
+            eye_normals(SimdLevel::Scalar, &m, &normals, &mut reference);
+            assert_eq!(reference[0], Vec3::ZERO);
+            assert!((reference[3].length() - 1.0).abs() < 1e-6);
+            for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+                let mut out = vec![Vec3::NAN; normals.len()];
+                eye_normals(level, &m, &normals, &mut out);
+                let bits = |v: &[Vec3]| -> Vec<[u32; 3]> {
+                    v.iter().map(|n| n.to_array().map(f32::to_bits)).collect()
+                };
+                assert_eq!(bits(&out), bits(&reference), "{level:?}");
+            }
         }
     }
 }
