@@ -108,8 +108,10 @@ fn fans_reaching_far_outside_the_guard_band_are_clipped_without_cracks() {
 #[test]
 fn jittered_grids_cover_every_pixel_once() {
     let mut rng = Rng(3);
-    for (nx, ny) in [(7, 5), (40, 31), (150, 97)] {
-        // The grid is a bit larger than the view so that every pixel is inside it.
+    for (nx, ny) in [(7, 5), (40, 31), (150, 97), (420, 270)] {
+        // The grid is a bit larger than the view so that every pixel is inside it. The
+        // finest has triangles smaller than a pixel, which the rasterizer takes by their
+        // covered pixels from setup.
         let mesh = grid(&mut rng, nx, ny, 1.7, 1.1);
         let counts = coverage(mesh, ortho_camera(2.0), 300, 200);
         assert_all(&counts, 1, &format!("grid {nx}x{ny}"));

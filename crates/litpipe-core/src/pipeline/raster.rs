@@ -132,6 +132,30 @@ fn raster_tile_with(
             let a = [ea.a, eb.a, ec.a];
             // Depth changes by this much per pixel to the right.
             let dzdx = ONE as f32 * (eb.a as f32 * tri.dz[0] + ec.a as f32 * tri.dz[1]);
+            if tri.small != 0 {
+                // At most 2 x 2 pixels, whose coverage setup found by the same test: only
+                // their depths, computed as the rows below compute them (from the row's first
+                // pixel in this tile, then `k` steps right), so the result is the same bits.
+                for bit in 0..4 {
+                    let (x, y) = (bbox[0] + (bit & 1), bbox[1] + (bit >> 1));
+                    if tri.small & (1 << bit) == 0 || x > x1 || y < y0 || y > y1 || x < x0 {
+                        continue;
+                    }
+                    let z_row = tri.z0
+                        + eb.at_pixel(x0, y) as f32 * tri.dz[0]
+                        + ec.at_pixel(x0, y) as f32 * tri.dz[1];
+                    let z = z_row + (x - x0) as f32 * dzdx;
+                    let i = ((y - rect[1]) as u32 * TILE) as usize + (x - rect[0]) as usize;
+                    if count_coverage {
+                        buf.coverage[i] += 1;
+                    }
+                    if z < buf.depth[i] {
+                        buf.depth[i] = z;
+                        buf.id[i] = id;
+                    }
+                }
+                continue;
+            }
             let n = (x1 - x0 + 1).max(0) as usize;
             // Biased edge functions at the first pixel of the first row, stepped exactly (in
             // integers) from row to row.
@@ -179,13 +203,13 @@ fn raster_tile_with(
                 // all of a short row's, to scalar code). Pixels past the row keep their
                 // values: the test is masked by `k < end`. Narrow rows also test each pixel
                 // against the edges.
-                let len = (end - first).next_multiple_of(WINDOW);
-                let range = start + first..start + first + len;
-                let depth = &mut buf.depth[range.clone()];
-                let ids = &mut buf.id[range];
                 let end = end as i32;
                 if n <= SPAN_MIN {
-                    for i in 0..len {
+                    // At most SPAN_MIN pixels: one window of that many.
+                    let range = start + first..start + first + SPAN_MIN;
+                    let depth = &mut buf.depth[range.clone()];
+                    let ids = &mut buf.id[range];
+                    for i in 0..SPAN_MIN {
                         let k = (first + i) as i32;
                         // Through i32: a u64 to f32 conversion does not vectorise.
                         let z = z_row + k as f32 * dzdx;
@@ -194,6 +218,10 @@ fn raster_tile_with(
                         ids[i] = if closer { id } else { ids[i] };
                     }
                 } else {
+                    let len = (end as usize - first).next_multiple_of(WINDOW);
+                    let range = start + first..start + first + len;
+                    let depth = &mut buf.depth[range.clone()];
+                    let ids = &mut buf.id[range];
                     for i in 0..len {
                         let k = (first + i) as i32;
                         let z = z_row + k as f32 * dzdx;

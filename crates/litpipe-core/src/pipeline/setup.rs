@@ -153,6 +153,10 @@ pub(crate) struct TriSetup {
     /// Bit `i`: edge `i` is not a top or left edge; bit 3: the triangle faces away; bit 4:
     /// vertices 1 and 2 were swapped.
     flags: u8,
+    /// For a triangle whose bounding box holds at most 2 x 2 pixel centres, the ones it
+    /// covers: bit `2 dy + dx` for pixel `(x0 + dx, y0 + dy)`; 0 for a larger triangle. The
+    /// rasterizer depth-tests these pixels without evaluating edges again.
+    pub small: u8,
 }
 
 impl TriSetup {
@@ -474,10 +478,16 @@ fn setup_triangle(
     // tested at each of them: one that covers none is dropped here, before it costs a
     // set-up record, bin entries and a visit in the tile stage. The same test as the
     // rasterizer's, so no covered pixel is lost.
+    let mut small = 0;
     if x1 - x0 <= 1 && y1 - y0 <= 1 {
-        let covers = |x: i32, y: i32| (0..3).all(|i| edges[i].at_pixel(x, y) + bias(flags, i) >= 0);
-        let any = covers(x0, y0) || covers(x1, y0) || covers(x0, y1) || covers(x1, y1);
-        if !any {
+        let covers = |dx: i32, dy: i32| {
+            let (x, y) = (x0 + dx, y0 + dy);
+            let inside =
+                x <= x1 && y <= y1 && (0..3).all(|i| edges[i].at_pixel(x, y) + bias(flags, i) >= 0);
+            u8::from(inside) << (2 * dy + dx)
+        };
+        small = covers(0, 0) | covers(1, 0) | covers(0, 1) | covers(1, 1);
+        if small == 0 {
             return None;
         }
     }
@@ -493,6 +503,7 @@ fn setup_triangle(
         corners,
         clipped: NOT_CLIPPED,
         flags,
+        small,
     })
 }
 
@@ -826,6 +837,64 @@ mod tests {
         }
         // The test means something only if whole clusters were culled.
         assert!(culled_somewhere > 250, "{culled_somewhere} clusters culled");
+    }
+
+    #[test]
+    fn small_triangles_rasterize_as_the_general_path_does() {
+        use super::super::raster::{TileBuffers, raster_tile};
+        let viewport = Viewport::new(64, 64);
+        let mut seed = 99u64;
+        let mut random = move |range: i32| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % range as u64) as i32
+        };
+        // Overlapping triangles a few pixels across or less, with random depths, some
+        // hanging over the tile's edges.
+        let mut small = Chunk::default();
+        while small.tris.len() < 3000 {
+            let (cx, cy) = (random(68 * 256) - 2 * 256, random(68 * 256) - 2 * 256);
+            let mut v = |_: ()| ScreenVertex {
+                xy: [cx + random(900) - 450, cy + random(900) - 450],
+                z: random(1000) as f32 / 1000.0,
+                inv_w: 1.0,
+            };
+            let [a, b, c] = [v(()), v(()), v(())];
+            if let Some(t) = setup_triangle([&a, &b, &c], &viewport, false, Cull::None, (0, [0; 3]))
+            {
+                small.tris.push(t);
+            }
+        }
+        assert!(small.tris.iter().filter(|t| t.small != 0).count() > 1000);
+        let mut general = Chunk {
+            tris: small
+                .tris
+                .iter()
+                .map(|t| TriSetup { small: 0, ..*t })
+                .collect(),
+            ..Chunk::default()
+        };
+        for chunk in [&mut small, &mut general] {
+            let n = chunk.tris.len();
+            chunk.bins.offsets = vec![0, n as u32];
+            chunk.bins.items = (0..n as u16).collect();
+        }
+        let raster = |chunk: Chunk| {
+            let mut buf = TileBuffers::new();
+            raster_tile(
+                super::super::SimdLevel::Scalar,
+                &[chunk],
+                0,
+                [0, 0, 63, 63],
+                &mut buf,
+                true,
+            );
+            (buf.depth, buf.id, buf.coverage)
+        };
+        let (a, b) = (raster(small), raster(general));
+        assert!(a == b, "the small path differs from the general one");
+        assert!(a.2.iter().filter(|&&c| c > 1).count() > 500, "overlaps");
     }
 
     #[test]
