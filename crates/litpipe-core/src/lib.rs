@@ -32,6 +32,8 @@ pub mod pipeline;
 pub mod primitives;
 pub mod scene;
 pub mod specimens;
+#[cfg(test)]
+mod test_rng;
 pub mod topology;
 pub mod validate;
 

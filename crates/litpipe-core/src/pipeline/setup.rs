@@ -733,13 +733,8 @@ mod tests {
             .mesh(),
             Primitive::Cube { size: 2.0 }.mesh(),
         ];
-        let mut seed = 12345u64;
-        let mut random = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32 / (1u64 << 24) as f32) - 0.5
-        };
+        let mut rng = crate::test_rng::Rng(12345);
+        let mut random = move || rng.range(-0.5, 0.5);
         let (positions, _, triangles) = meshes[0].clone().into_parts();
         let jittered = positions
             .iter()
@@ -843,13 +838,8 @@ mod tests {
     fn small_triangles_rasterize_as_the_general_path_does() {
         use super::super::raster::{TileBuffers, raster_tile};
         let viewport = Viewport::new(64, 64);
-        let mut seed = 99u64;
-        let mut random = move |range: i32| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) % range as u64) as i32
-        };
+        let mut rng = crate::test_rng::Rng(99);
+        let mut random = move |n: i32| rng.below(n as u64) as i32;
         // Overlapping triangles a few pixels across or less, with random depths, some
         // hanging over the tile's edges.
         let mut small = Chunk::default();

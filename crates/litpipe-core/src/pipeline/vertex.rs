@@ -390,13 +390,8 @@ mod tests {
 
     #[test]
     fn eye_normals_are_the_same_bits_at_every_simd_level() {
-        let mut seed = 7u64;
-        let mut random = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::Rng(7);
+        let mut random = move || rng.range(-1.0, 1.0);
         // Unit, tiny, huge and zero normals, 37 of them (not a multiple of any lane count).
         let normals: Vec<Vec3> = (0..37)
             .map(|k| {
