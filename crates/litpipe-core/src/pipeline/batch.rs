@@ -52,30 +52,18 @@ pub(crate) fn illuminate_points(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn points_avx512(
-    ctx: &FrameContext,
-    material: &Material,
-    p: &[Vec3],
-    n: &[Vec3],
-    sign: f32,
-    out: &mut [Vec3],
-) {
-    points::<16>(ctx, material, p, n, sign, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn points_avx2(
-    ctx: &FrameContext,
-    material: &Material,
-    p: &[Vec3],
-    n: &[Vec3],
-    sign: f32,
-    out: &mut [Vec3],
-) {
-    points::<16>(ctx, material, p, n, sign, out)
+simd_fns! {
+    fn (points_avx2, points_avx512)(
+        ctx: &FrameContext,
+        material: &Material,
+        p: &[Vec3],
+        n: &[Vec3],
+        sign: f32,
+        out: &mut [Vec3],
+    ) {
+        avx2: points::<16>(ctx, material, p, n, sign, out),
+        avx512: points::<16>(ctx, material, p, n, sign, out),
+    }
 }
 
 /// `N` points at a time; the last group repeats its last point in the unused lanes.
@@ -154,16 +142,11 @@ struct FlatInputs<'a> {
     eye_position: &'a [Vec3],
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn flat_avx512(f: &FlatInputs, out: &mut [Vec3]) {
-    flat_lanes::<16>(f, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn flat_avx2(f: &FlatInputs, out: &mut [Vec3]) {
-    flat_lanes::<16>(f, out)
+simd_fns! {
+    fn (flat_avx2, flat_avx512)(f: &FlatInputs, out: &mut [Vec3]) {
+        avx2: flat_lanes::<16>(f, out),
+        avx512: flat_lanes::<16>(f, out),
+    }
 }
 
 /// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle.

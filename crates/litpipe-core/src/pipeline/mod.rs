@@ -10,6 +10,43 @@
 //! Data between stages lives in flat arrays owned by the [`Renderer`] and reused from frame to
 //! frame; the per-pixel loops do no allocation and no dynamic dispatch.
 
+/// Defines a pair of functions compiled for the AVX2 and the AVX-512 level, each a call to an
+/// `#[inline(always)]` generic function that the target features then apply to:
+///
+/// ```ignore
+/// simd_fns! {
+///     fn (name_avx2, name_avx512)(x: &[f32]) -> f32 {
+///         avx2: body::<16>(x),
+///         avx512: body::<16>(x),
+///     }
+/// }
+/// ```
+///
+/// The target features are named here once for the whole pipeline. Calling either function
+/// is `unsafe`: the caller checks the level with `SimdLevel::is_supported`.
+macro_rules! simd_fns {
+    (
+        fn ($avx2:ident, $avx512:ident)($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? {
+            avx2: $body2:expr,
+            avx512: $body512:expr $(,)?
+        }
+    ) => {
+        /// The AVX2 level (with FMA and the bit extensions every AVX2 CPU has).
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+        fn $avx2($($arg: $ty),*) $(-> $ret)? {
+            $body2
+        }
+
+        /// The AVX-512 level (F, VL, BW and DQ, and the bit extensions).
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
+        fn $avx512($($arg: $ty),*) $(-> $ret)? {
+            $body512
+        }
+    };
+}
+
 pub(crate) mod batch;
 pub(crate) mod clip;
 pub mod output;

@@ -72,28 +72,17 @@ pub(crate) fn raster_tile(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn raster_tile_avx2(
-    chunks: &[Chunk],
-    tile: usize,
-    rect: Rect,
-    buf: &mut TileBuffers,
-    count_coverage: bool,
-) {
-    raster_tile_with(chunks, tile, rect, buf, count_coverage)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn raster_tile_avx512(
-    chunks: &[Chunk],
-    tile: usize,
-    rect: Rect,
-    buf: &mut TileBuffers,
-    count_coverage: bool,
-) {
-    raster_tile_with(chunks, tile, rect, buf, count_coverage)
+simd_fns! {
+    fn (raster_tile_avx2, raster_tile_avx512)(
+        chunks: &[Chunk],
+        tile: usize,
+        rect: Rect,
+        buf: &mut TileBuffers,
+        count_coverage: bool,
+    ) {
+        avx2: raster_tile_with(chunks, tile, rect, buf, count_coverage),
+        avx512: raster_tile_with(chunks, tile, rect, buf, count_coverage),
+    }
 }
 
 #[inline(always)]

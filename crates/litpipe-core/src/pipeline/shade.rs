@@ -706,16 +706,16 @@ fn shade_tile_gouraud_lanes(
     write_rows(rect, &gb.rgb, target);
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn gouraud_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
-    gouraud_pass::<16>(inputs, rect, ids, gb)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn gouraud_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
-    gouraud_pass::<16>(inputs, rect, ids, gb)
+simd_fns! {
+    fn (gouraud_pass_avx2, gouraud_pass_avx512)(
+        inputs: &ShadeInputs,
+        rect: Rect,
+        ids: &[u32],
+        gb: &mut GBuffer,
+    ) {
+        avx2: gouraud_pass::<16>(inputs, rect, ids, gb),
+        avx512: gouraud_pass::<16>(inputs, rect, ids, gb),
+    }
 }
 
 /// Pass 1 of [`shade_tile_gouraud_lanes`], organised like [`geometry_pass`]: runs of at least
@@ -832,16 +832,16 @@ fn geometry_dispatch(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn geometry_pass_avx2(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
-    geometry_pass::<16>(inputs, rect, ids, gb)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn geometry_pass_avx512(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) -> usize {
-    geometry_pass::<16>(inputs, rect, ids, gb)
+simd_fns! {
+    fn (geometry_pass_avx2, geometry_pass_avx512)(
+        inputs: &ShadeInputs,
+        rect: Rect,
+        ids: &[u32],
+        gb: &mut GBuffer,
+    ) -> usize {
+        avx2: geometry_pass::<16>(inputs, rect, ids, gb),
+        avx512: geometry_pass::<16>(inputs, rect, ids, gb),
+    }
 }
 
 /// Runs of at least this many pixels of one triangle are interpolated `N` at a time with the
@@ -963,16 +963,15 @@ fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: 
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn light_groups_avx2(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    light_groups::<16>(gb, count, ctx)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn light_groups_avx512(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    light_groups::<16>(gb, count, ctx)
+simd_fns! {
+    fn (light_groups_avx2, light_groups_avx512)(
+        gb: &mut GBuffer,
+        count: usize,
+        ctx: &FrameContext,
+    ) {
+        avx2: light_groups::<16>(gb, count, ctx),
+        avx512: light_groups::<16>(gb, count, ctx),
+    }
 }
 
 /// Pass 2 of [`shade_tile_lanes`], `N` pixels at a time; inlined into each SIMD level's

@@ -283,16 +283,11 @@ fn eye_normals(simd: SimdLevel, m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,bmi1,bmi2,lzcnt,popcnt")]
-fn normals_avx512(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
-    normals_lanes::<16>(m, normals, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn normals_avx2(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
-    normals_lanes::<8>(m, normals, out)
+simd_fns! {
+    fn (normals_avx2, normals_avx512)(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
+        avx2: normals_lanes::<8>(m, normals, out),
+        avx512: normals_lanes::<16>(m, normals, out),
+    }
 }
 
 /// [`eye_normals`], `N` at a time: glam's `Mat3 * Vec3` (`(X x + Y y) + Z z`) and
