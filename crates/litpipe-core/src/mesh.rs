@@ -159,7 +159,12 @@ impl Mesh {
     }
 
     /// The [`Cluster`] of every [`CLUSTER`] consecutive triangles (the last may hold fewer),
-    /// built on first use.
+    /// built on first use, in parallel on the current rayon pool.
+    ///
+    /// Not to be called from inside a rayon task that other tasks calling it may run beside:
+    /// a thread waiting for the build steals work, and a stolen call on the same thread would
+    /// wait for itself (rayon#1251). The renderer builds them between stages and setup reads
+    /// them with [`Mesh::built_clusters`].
     pub(crate) fn clusters(&self) -> &[Cluster] {
         self.clusters.get_or_init(|| {
             use rayon::prelude::*;
@@ -168,6 +173,11 @@ impl Mesh {
                 .map(|tris| Cluster::of(&self.positions, tris))
                 .collect()
         })
+    }
+
+    /// The clusters if [`Mesh::clusters`] has built them, without building them.
+    pub(crate) fn built_clusters(&self) -> Option<&[Cluster]> {
+        self.clusters.get().map(Vec::as_slice)
     }
 
     /// Replaces the normals (one per vertex, already unit length).
@@ -202,7 +212,10 @@ pub(crate) struct Cluster {
 }
 
 /// The relative slack of [`Cluster::faces_away`], far above the rounding of its `f32`
-/// arithmetic: a cluster within this of a silhouette is left to the exact per-triangle test.
+/// arithmetic: a cluster within this of a silhouette is left to the per-triangle test. (That
+/// test decides on corners snapped to 1/256 pixel, which can flip the winding of a triangle
+/// far smaller than a pixel or nearly edge-on; no slack on the cluster covers that, see
+/// `setup_chunk`.)
 const CLUSTER_SLACK: f32 = 1e-3;
 
 impl Cluster {
@@ -318,7 +331,8 @@ mod tests {
             "just below the lower one: within the slack"
         );
         assert!(!at(0.0, 0.0, 3.0), "above both");
-        // Far off to the side, nearly in their planes, but below: still within the slack.
+        // Far off to the side, below both but nearly in their planes: the sphere's extent
+        // keeps the bound from holding.
         assert!(!at(1e4, 0.0, -0.5));
         // An eye at infinity: only the direction counts.
         assert!(c.faces_away(Vec4::new(0.1, 0.0, -1.0, 0.0)));

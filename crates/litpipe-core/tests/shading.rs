@@ -666,19 +666,27 @@ fn asking_for_more_outputs_changes_no_colour() {
         );
         let colour = common::render(&s, 2, Outputs::default());
         assert!(colour.stats.pixels_shaded > 5000);
-        let more = Outputs {
+        let geometry = Outputs {
             linear: true,
             depth: true,
             normal: true,
             ..Outputs::default()
         };
-        let with_more = common::render(&s, 2, more);
-        let differing = colour
-            .color
-            .iter()
-            .zip(&with_more.color)
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differing, 0, "{shading:?}");
+        // Term images take another path through the equation for the terms.
+        let terms = Outputs {
+            terms: true,
+            light: Some(1),
+            ..Outputs::default()
+        };
+        for more in [geometry, terms] {
+            let with_more = common::render(&s, 2, more);
+            let differing = colour
+                .color
+                .iter()
+                .zip(&with_more.color)
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(differing, 0, "{shading:?} with {more:?}");
+        }
     }
 }

@@ -173,8 +173,7 @@ fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
             sign.0[i] = if flip { -1.0 } else { 1.0 };
             ids[i] = object.material;
         }
-        let n = unit_or_zero(cross(p[1] - p[0], p[2] - p[0])) * sign;
-        let centroid = (p[0] + p[1] + p[2]) / Lanes::<N>::splat(3.0);
+        let (centroid, n) = centroid_and_normal(&p, sign);
         let m = if ids.iter().fold(true, |same, &id| same & (id == ids[0])) {
             material_splat::<N>(&ctx.materials[ids[0] as usize])
         } else {
@@ -182,6 +181,16 @@ fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
         };
         light_into(ctx, centroid, n, &m, &mut out[base..base + len]);
     }
+}
+
+/// Flat shading's point and normal of a triangle with eye-space corners `p`: the centroid and
+/// the unit face normal `(B - A) x (C - A)` times `sign` (-1 for mirrored objects and for back
+/// faces lit two-sided), one triangle per lane. The one computation for the colour
+/// ([`flat_colors`]), the term images and the normal image.
+#[inline(always)]
+pub(crate) fn centroid_and_normal<R: Real>(p: &[V3<R>; 3], sign: R) -> (V3<R>, V3<R>) {
+    let n = unit_or_zero(cross(p[1] - p[0], p[2] - p[0])) * sign;
+    ((p[0] + p[1] + p[2]) / R::splat(3.0), n)
 }
 
 /// The equation at `N` points; the first `out.len()` lanes go to `out`.

@@ -604,6 +604,14 @@ fn render_frame(
     let triangles = vertex::Triangles::new(scene, objects);
     times.vertex = clock.lap();
 
+    // The meshes' clusters for culling back faces whole, built on a mesh's first frame here
+    // between stages, not inside the setup tasks (see `Mesh::clusters`).
+    if ctx.settings.cull == crate::scene::Cull::Back {
+        for object in &scene.objects {
+            object.mesh.clusters();
+        }
+    }
+
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
     let n_triangles = triangles.len();
     let n_chunks = n_triangles.div_ceil(setup::CHUNK);

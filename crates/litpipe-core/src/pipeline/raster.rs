@@ -34,7 +34,7 @@ impl TileBuffers {
     pub fn new() -> Self {
         let n = (TILE * TILE) as usize;
         TileBuffers {
-            // A window of `WINDOW` pixels may start at any pixel of the tile.
+            // A window of up to `WINDOW` pixels may start at any pixel of the tile.
             depth: vec![f32::INFINITY; n + WINDOW],
             id: vec![NO_TRIANGLE; n + WINDOW],
             coverage: vec![0; n],
@@ -187,11 +187,11 @@ fn raster_tile_with(
                         *c += u32::from(inside(q, a, (first + k) as i32));
                     }
                 }
-                // Whole windows of `WINDOW` pixels, so that the loops below run only their
-                // vector bodies (a loop over the row's own length leaves its last pixels, or
-                // all of a short row's, to scalar code). Pixels past the row keep their
-                // values: the test is masked by `k < end`. Narrow rows also test each pixel
-                // against the edges.
+                // Whole windows, so that the loops below run only their vector bodies (a loop
+                // over the row's own length leaves its last pixels, or all of a short row's,
+                // to scalar code): one of `SPAN_MIN` pixels for a narrow row, which also tests
+                // each pixel against the edges, and whole ones of `WINDOW` for a wide row.
+                // Pixels past the row keep their values: the test is masked by `k < end`.
                 let end = end as i32;
                 if n <= SPAN_MIN {
                     // At most SPAN_MIN pixels: one window of that many.
@@ -233,9 +233,10 @@ fn inside(q: [i32; 3], a: [i32; 3], k: i32) -> bool {
     (e(0) | e(1) | e(2)) >= 0
 }
 
-/// Pixels of a row the rasterizer tests and writes at once; the tile buffers have this many
-/// entries of padding.
+/// Pixels of a wide row the rasterizer tests and writes at once; the tile buffers have this
+/// many entries of padding, which the narrow rows' windows of `SPAN_MIN` fit in too.
 const WINDOW: usize = 16;
+const _: () = assert!(SPAN_MIN <= WINDOW);
 
 /// How many triangles ahead [`raster_tile`] prefetches.
 const PREFETCH_AHEAD: usize = 8;

@@ -26,7 +26,6 @@ use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, batch};
 use crate::lighting::{Sample, illuminate_sample};
 use crate::mesh::CLUSTER;
-use crate::normals::face_normal;
 use crate::scene::{Cull, Shading};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -220,6 +219,8 @@ pub(crate) struct Chunk {
     pub flat_samples: Vec<Sample>,
     /// (tile, local triangle) pairs before sorting; kept to reuse the memory.
     pairs: Vec<(u32, u16)>,
+    /// Clusters of triangles culled whole (`mesh::Cluster`).
+    pub clusters_culled: u32,
 }
 
 impl Chunk {
@@ -244,6 +245,7 @@ pub(crate) fn setup_chunk(
     out.flat_colors.clear();
     out.flat_samples.clear();
     out.pairs.clear();
+    out.clusters_culled = 0;
     let flat = ctx.settings.shading == Shading::Flat;
     let gouraud = ctx.settings.shading == Shading::Gouraud;
     let objects = triangles.objects;
@@ -260,20 +262,27 @@ pub(crate) fn setup_chunk(
         let first = object.triangle_base as usize;
         let end = (first + mesh.len()).min(range.end);
         let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
-        // Built on the first frame that culls back faces.
+        // Built by the renderer before setup, for a frame that culls back faces.
         let clusters = match cull {
-            Cull::Back => triangles.scene.objects[o].mesh.clusters(),
+            Cull::Back => triangles.scene.objects[o]
+                .mesh
+                .built_clusters()
+                .unwrap_or(&[]),
             _ => &[],
         };
         let (mut local, local_end) = (t - first, end - first);
         while local < local_end {
             let cluster = local / CLUSTER;
             let stop = ((cluster + 1) * CLUSTER).min(local_end);
-            // A cluster whose every triangle faces away is culled whole: each of its
-            // triangles would be (`clustered_culling_drops_only_back_faces` tests this).
+            // A cluster whose every triangle faces away is culled whole. The per-triangle test
+            // below would cull each of them too, unless snapping its corners to 1/256 pixel
+            // flips its winding (a triangle far smaller than a pixel, or edge-on): such a
+            // triangle faces away, and is dropped with its cluster
+            // (`clustered_culling_drops_only_back_faces`).
             let skip = clusters
                 .get(cluster)
                 .is_some_and(|c| c.faces_away(object.eye));
+            out.clusters_culled += u32::from(skip);
             let run = if skip { &[][..] } else { &mesh[local..stop] };
             local = stop;
             for corners in run {
@@ -527,14 +536,14 @@ fn flat_geometry(
     tri: &TriSetup,
     mirrored: bool,
 ) -> (Vec3, Vec3) {
-    let p = tri.corners.map(|i| vertices.eye_position[i as usize]);
+    let p = tri
+        .corners
+        .map(|i| vertices.eye_position[i as usize].into());
     // (B - A) x (C - A) of the eye-space corners is the inverse-transpose normal up to the sign
     // of the model-view determinant.
-    let mut n = face_normal(p);
-    if mirrored != (tri.back_facing() && ctx.settings.two_sided) {
-        n = -n;
-    }
-    ((p[0] + p[1] + p[2]) / 3.0, n)
+    let flip = mirrored != (tri.back_facing() && ctx.settings.two_sided);
+    let (centroid, n) = batch::centroid_and_normal(&p, if flip { -1.0 } else { 1.0 });
+    (centroid.into(), n.into())
 }
 
 /// Appends `(tile, local)` for every tile the triangle may cover.
@@ -671,9 +680,12 @@ mod tests {
         assert!(bottom.is_none());
     }
 
-    /// The set-up triangles of every chunk of `scene`, each with the clipped weights of its
-    /// corners if it was clipped.
-    fn set_up(scene: &crate::scene::Scene) -> Vec<(TriSetup, Option<[Vec3; 3]>)> {
+    /// A set-up triangle with the clipped weights of its corners, if it was clipped.
+    type SetUp = (TriSetup, Option<[Vec3; 3]>);
+
+    /// The set-up triangles of every chunk of `scene`, and how many clusters were culled
+    /// whole.
+    fn set_up(scene: &crate::scene::Scene) -> (Vec<SetUp>, u32) {
         let ctx = FrameContext::new(
             scene,
             super::super::Outputs::default(),
@@ -685,7 +697,13 @@ mod tests {
         let (mut vertices, mut objects) = (VertexStream::default(), Vec::new());
         super::super::vertex::run(scene, &ctx, &viewport, &mut vertices, &mut objects);
         let triangles = Triangles::new(scene, &objects);
-        let mut all = Vec::new();
+        // As the renderer does between the stages.
+        if scene.render.cull == Cull::Back {
+            for object in &scene.objects {
+                object.mesh.clusters();
+            }
+        }
+        let (mut all, mut culled) = (Vec::new(), 0);
         let mut chunk = Chunk::default();
         for start in (0..triangles.len()).step_by(CHUNK) {
             let end = (start + CHUNK).min(triangles.len());
@@ -697,12 +715,13 @@ mod tests {
                 triangles,
                 &mut chunk,
             );
+            culled += chunk.clusters_culled;
             all.extend(chunk.tris.iter().map(|t| {
                 let bary = chunk.bary(t).copied();
                 (TriSetup { clipped: 0, ..*t }, bary)
             }));
         }
-        all
+        (all, culled)
     }
 
     #[test]
@@ -801,32 +820,13 @@ mod tests {
                     // Without culling nothing uses the clusters: its front faces are the
                     // reference, in the same order.
                     scene.render.cull = Cull::None;
-                    let front: Vec<_> = set_up(&scene)
-                        .into_iter()
-                        .filter(|(t, _)| !t.back_facing())
-                        .collect();
+                    let (all, none_culled) = set_up(&scene);
+                    assert_eq!(none_culled, 0);
+                    let front: Vec<_> = all.into_iter().filter(|(t, _)| !t.back_facing()).collect();
                     scene.render.cull = Cull::Back;
-                    let culled = set_up(&scene);
-                    assert!(culled == front, "{eye} {projection:?} {transform:?}");
-
-                    let objects_eye = {
-                        let ctx = FrameContext::new(
-                            &scene,
-                            super::super::Outputs::default(),
-                            super::super::SimdLevel::Scalar,
-                            Vec::new(),
-                            Vec::new(),
-                        );
-                        let (mut v, mut o) = (VertexStream::default(), Vec::new());
-                        let viewport = Viewport::new(160, 120);
-                        super::super::vertex::run(&scene, &ctx, &viewport, &mut v, &mut o);
-                        o[0].eye
-                    };
-                    culled_somewhere += mesh
-                        .clusters()
-                        .iter()
-                        .filter(|c| c.faces_away(objects_eye))
-                        .count();
+                    let (kept, clusters_culled) = set_up(&scene);
+                    assert!(kept == front, "{eye} {projection:?} {transform:?}");
+                    culled_somewhere += clusters_culled;
                 }
             }
         }
@@ -837,14 +837,30 @@ mod tests {
     #[test]
     fn small_triangles_rasterize_as_the_general_path_does() {
         use super::super::raster::{TileBuffers, raster_tile};
-        let viewport = Viewport::new(64, 64);
+        // Four tiles, so that tile edges cut some triangles' boxes.
+        let viewport = Viewport::new(2 * TILE, 2 * TILE);
         let mut rng = crate::test_rng::Rng(99);
         let mut random = move |n: i32| rng.below(n as u64) as i32;
-        // Overlapping triangles a few pixels across or less, with random depths, some
-        // hanging over the tile's edges.
+        // Overlapping triangles a few pixels across or less, with random depths, around the
+        // middle where the four tiles meet and hanging over the viewport's edges.
         let mut small = Chunk::default();
-        while small.tris.len() < 3000 {
-            let (cx, cy) = (random(68 * 256) - 2 * 256, random(68 * 256) - 2 * 256);
+        while small.tris.len() < 6000 {
+            let spread = if small.tris.len() % 2 == 0 {
+                8
+            } else {
+                2 * TILE as i32 + 8
+            };
+            let centre = |r: i32| {
+                if spread == 8 {
+                    TILE as i32 * 256 + r
+                } else {
+                    r
+                }
+            };
+            let (cx, cy) = (
+                centre(random(spread * 256) - 4 * 256),
+                centre(random(spread * 256) - 4 * 256),
+            );
             let mut v = |_: ()| ScreenVertex {
                 xy: [cx + random(900) - 450, cy + random(900) - 450],
                 z: random(1000) as f32 / 1000.0,
@@ -856,7 +872,15 @@ mod tests {
                 small.tris.push(t);
             }
         }
-        assert!(small.tris.iter().filter(|t| t.small != 0).count() > 1000);
+        let is_small = |t: &&TriSetup| t.small != 0;
+        assert!(small.tris.iter().filter(is_small).count() > 2000);
+        // Small triangles whose box a tile edge cuts.
+        let cut = |t: &&TriSetup| {
+            let [x0, y0, x1, y1] = t.bbox();
+            let edge = TILE as i32;
+            (x0 < edge && x1 >= edge) || (y0 < edge && y1 >= edge)
+        };
+        assert!(small.tris.iter().filter(is_small).filter(cut).count() > 200);
         let mut general = Chunk {
             tris: small
                 .tris
@@ -865,26 +889,41 @@ mod tests {
                 .collect(),
             ..Chunk::default()
         };
+        // Every triangle in every tile's bin: the rasterizer clips each to the tile.
         for chunk in [&mut small, &mut general] {
-            let n = chunk.tris.len();
-            chunk.bins.offsets = vec![0, n as u32];
-            chunk.bins.items = (0..n as u16).collect();
+            let n = chunk.tris.len() as u32;
+            chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
+            chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
         }
-        let raster = |chunk: Chunk| {
-            let mut buf = TileBuffers::new();
-            raster_tile(
-                super::super::SimdLevel::Scalar,
-                &[chunk],
-                0,
-                [0, 0, 63, 63],
-                &mut buf,
-                true,
-            );
-            (buf.depth, buf.id, buf.coverage)
+        let raster = |chunk: &Chunk| {
+            let mut tiles = Vec::new();
+            for tile in 0..4 {
+                let (x, y) = (
+                    (tile % 2) as i32 * TILE as i32,
+                    (tile / 2) as i32 * TILE as i32,
+                );
+                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
+                let mut buf = TileBuffers::new();
+                let level = super::super::SimdLevel::Scalar;
+                raster_tile(
+                    level,
+                    std::slice::from_ref(chunk),
+                    tile,
+                    rect,
+                    &mut buf,
+                    true,
+                );
+                tiles.push((buf.depth, buf.id, buf.coverage));
+            }
+            tiles
         };
-        let (a, b) = (raster(small), raster(general));
+        let (a, b) = (raster(&small), raster(&general));
         assert!(a == b, "the small path differs from the general one");
-        assert!(a.2.iter().filter(|&&c| c > 1).count() > 500, "overlaps");
+        let overlaps: usize = a
+            .iter()
+            .map(|t| t.2.iter().filter(|&&c| c > 1).count())
+            .sum();
+        assert!(overlaps > 500, "{overlaps} pixels covered more than once");
     }
 
     #[test]

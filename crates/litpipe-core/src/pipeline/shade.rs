@@ -90,23 +90,6 @@ impl<'a> Corners<'a> {
     }
 }
 
-/// Weights of the (clipped) triangle's own three vertices at the centre of pixel `(x, y)`.
-#[inline]
-fn clipped_weights(tri: &TriSetup, x: i32, y: i32, interpolation: Interpolation) -> Vec3 {
-    let l = Vec3::new(
-        tri.edges[0].at_pixel(x, y) as f32,
-        tri.edges[1].at_pixel(x, y) as f32,
-        tri.edges[2].at_pixel(x, y) as f32,
-    ) * tri.inv_area2;
-    match interpolation {
-        Interpolation::Perspective => {
-            let q = l * Vec3::from_array(tri.inv_w);
-            q / q.element_sum()
-        }
-        Interpolation::Screen => l,
-    }
-}
-
 /// A set-up triangle's screen-space weights as planes around the first pixel of its bounding
 /// box: exact there (from the integer edge functions), stepped in `f32` over the few pixels of
 /// a tile, so within a few ulps of the exact weights. Built once per triangle and tile.
@@ -155,10 +138,11 @@ impl TriGeometry {
         let corners = Corners::of(chunk, tri);
         let v = inputs.vertices;
         let mut n = if ctx.settings.shading == Shading::Flat {
-            let original = tri.corners.map(|i| i as usize);
-            let f = crate::normals::face_normal(original.map(|i| v.eye_position[i]));
+            // The face normal of the original corners, as flat shading's colour has it.
+            let p = tri.corners.map(|i| v.eye_position[i as usize].into());
             let object = inputs.triangles.objects[tri.object as usize];
-            [if object.mirrored { -f } else { f }; 3]
+            let sign = if object.mirrored { -1.0 } else { 1.0 };
+            [super::batch::centroid_and_normal(&p, sign).1.into(); 3]
         } else {
             corners.values(&v.eye_normal)
         };
@@ -381,8 +365,17 @@ pub(crate) fn shade_sample(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Sam
     match ctx.settings.shading {
         Shading::Flat => chunk.flat_samples[(id & 0xffff) as usize],
         Shading::Gouraud => {
+            // The weights of the colour's interpolation (`TriColors`), mapped back to the
+            // original vertices.
             let corners = Corners::of(chunk, tri);
-            let w = corners.weights(clipped_weights(tri, x, y, ctx.settings.interpolation));
+            let planes = WeightPlanes::new(tri, ctx.settings.interpolation);
+            let (dx, dy) = (x - planes.origin[0], y - planes.origin[1]);
+            let w = corners.weights(
+                planes
+                    .splat::<f32>()
+                    .at(dx as f32, dy as f32, planes.perspective)
+                    .into(),
+            );
             let s = if tri.back_facing() && ctx.settings.two_sided {
                 &inputs.vertices.sample_back
             } else {
@@ -437,9 +430,16 @@ pub(crate) fn shade_tile(
             };
             if id != NO_TRIANGLE {
                 if inputs.ctx.terms {
-                    // One evaluation gives both the terms and the colour.
                     px.sample = shade_sample(inputs, id, x, y);
-                    px.linear = px.sample.terms.total();
+                    // Flat and Phong: one evaluation gives both the terms and the colour, as
+                    // the colour-only paths compute it. Gouraud interpolates the vertices'
+                    // totals for the colour, not the sum of the interpolated terms (which
+                    // differs in the last bits), so that asking for term images changes no
+                    // colour.
+                    px.linear = match inputs.ctx.settings.shading {
+                        Shading::Gouraud => shade_pixel(inputs, id, x, y),
+                        Shading::Flat | Shading::Phong => px.sample.terms.total(),
+                    };
                 } else {
                     px.linear = shade_pixel(inputs, id, x, y);
                 }
