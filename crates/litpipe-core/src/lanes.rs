@@ -329,11 +329,12 @@ fn log2(x: f32) -> f32 {
     let big = m > std::f32::consts::SQRT_2;
     let m = if big { m * 0.5 } else { m };
     let exponent = exponent + i32::from(big);
-    // log(m) = 2 atanh(t) with t = (m - 1) / (m + 1), |t| <= 0.1716: five odd terms.
+    // log(m) = 2 atanh(t) with t = (m - 1) / (m + 1), |t| <= 0.1716: four odd terms, fitted
+    // to the series (minimax for the absolute error, 5e-10 before rounding to f32: as close
+    // in f32 as the series' first five terms).
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;
-    let series =
-        t * (1.0 + t2 * (1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (1.0 / 7.0 + t2 * (1.0 / 9.0)))));
+    let series = t * (1.0 + t2 * (0.333_334_2 + t2 * (0.199_869 + t2 * 0.149_673_7)));
     exponent as f32 + series * (2.0 * std::f32::consts::LOG2_E)
 }
 
@@ -350,14 +351,13 @@ fn exp2(y: f32) -> f32 {
     // Safety: y + 128.5 lies in [1.5, 255.5] after the clamp, finite and in range of i32.
     let k = unsafe { (y + 128.5).to_int_unchecked::<i32>() } - 128;
     let f = y - k as f32;
-    // 2^f = 1 + f P(f) for |f| <= 1/2, with the minimax polynomial of Cephes' `exp2f`
-    // (Moshier 1992; relative error below 2e-7).
-    let p = 1.535_336_2e-4;
-    let p = p * f + 1.339_887_4e-3;
-    let p = p * f + 9.618_438e-3;
-    let p = p * f + 5.550_332_5e-2;
-    let p = p * f + 2.402_264_8e-1;
-    let p = p * f + 6.931_472e-1;
+    // 2^f = 1 + f P(f) for |f| <= 1/2, P of degree 4 fitted for the relative error
+    // (minimax, as Cephes' `exp2f` with one term fewer; below 3e-7 in f32).
+    let p = 1.305_559_8e-3;
+    let p = p * f + 9.678_145e-3;
+    let p = p * f + 5.551_623e-2;
+    let p = p * f + 2.402_210_6e-1;
+    let p = p * f + 6.931_461e-1;
     let r = (1.0 + f * p) * f32::from_bits(((k + 127) as u32) << 23);
     if underflow { 0.0 } else { r }
 }
