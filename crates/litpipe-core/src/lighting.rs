@@ -279,6 +279,8 @@ pub fn illuminate_lanes<R: Real>(
         Viewer::Infinite => V3::splat(Vec3::Z),
     };
 
+    let n_dot_v = n.dot(v);
+
     let mut terms = LaneTerms {
         emission: m.emission,
         // Ambient: I = Ia ka Oa (slides 6 and 16).
@@ -339,7 +341,9 @@ pub fn illuminate_lanes<R: Real>(
         // Specular: I = Ip ks Os cos^n(alpha), cos(alpha) = R . V with R = 2 N (N . L) - L
         // (slides 13-14), or N . H with H = normalize(L + V) (Blinn 1977).
         let cos_alpha = match model.specular {
-            SpecularModel::Phong => (n * (R::splat(2.0) * n_dot_l) - l).dot(v),
+            // R . V = (2 N (N . L) - L) . V = 2 (N . L)(N . V) - L . V, with N . V once per
+            // point rather than R once per light.
+            SpecularModel::Phong => R::splat(2.0) * n_dot_l * n_dot_v - l.dot(v),
             SpecularModel::Blinn => n.dot((l + v).normalize_or_zero()),
         };
         let specular_att = if model.attenuate_specular { f_att } else { one };
