@@ -1,5 +1,5 @@
-//! A small deterministic generator for the unit tests (SplitMix64, as in the integration
-//! tests' `tests/common`, which cannot see this crate-private module).
+//! A small deterministic generator for the tests (SplitMix64). The unit tests see it as
+//! `crate::test_rng`; the integration tests include this file into `tests/common`.
 
 /// SplitMix64 from a seed.
 pub(crate) struct Rng(pub u64);

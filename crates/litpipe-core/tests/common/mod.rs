@@ -6,22 +6,12 @@ use litpipe::scene::*;
 use litpipe::{Frame, Mesh, Outputs, Renderer};
 use std::sync::Arc;
 
-/// A small deterministic generator (SplitMix64), so tests need no seed plumbing.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * ((self.next_u64() >> 40) as f32 / (1u64 << 24) as f32)
-    }
-}
+/// A small deterministic generator (SplitMix64), so tests need no seed plumbing: the unit
+/// tests' own, from the crate's source.
+#[path = "../../src/test_rng.rs"]
+mod test_rng;
+#[allow(unused_imports)] // Not every test file uses it.
+pub(crate) use test_rng::Rng;
 
 /// An orthographic camera looking down -Z at the xy plane, `height` world units tall.
 pub fn ortho_camera(height: f32) -> Camera {
