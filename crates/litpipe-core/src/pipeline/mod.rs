@@ -13,7 +13,7 @@
 /// Defines a pair of functions compiled for the AVX2 and the AVX-512 level, each a call to an
 /// `#[inline(always)]` generic function that the target features then apply to:
 ///
-/// ```ignore
+/// ```text
 /// simd_fns! {
 ///     fn (name_avx2, name_avx512)(x: &[f32]) -> f32 {
 ///         avx2: body::<16>(x),
