@@ -330,8 +330,8 @@ fn log2(x: f32) -> f32 {
     let m = if big { m * 0.5 } else { m };
     let exponent = exponent + i32::from(big);
     // log(m) = 2 atanh(t) with t = (m - 1) / (m + 1), |t| <= 0.1716: four odd terms, fitted
-    // to the series (minimax for the absolute error, 5e-10 before rounding to f32: as close
-    // in f32 as the series' first five terms).
+    // by weighted least squares for the absolute error (3.5e-10 before rounding to f32, as
+    // small as the series' first five terms give).
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;
     let series = t * (1.0 + t2 * (0.333_334_2 + t2 * (0.199_869 + t2 * 0.149_673_7)));
@@ -379,7 +379,9 @@ mod tests {
                 worst = worst.max(err);
             }
         }
-        assert!(worst < 2e-5, "worst relative error {worst}");
+        // 1.2e-6 with the polynomials of `log2` and `exp2`, most of it the rounding of
+        // `e log2 x` in f32 for large exponents: a polynomial a degree short would fail.
+        assert!(worst < 2e-6, "worst relative error {worst}");
         assert_eq!(pow(0.0, 0.0), 1.0);
         assert_eq!(pow(0.0, 3.0), 0.0);
         assert_eq!(pow(1.0, 50.0), 1.0);

@@ -331,8 +331,7 @@ mod tests {
             "just below the lower one: within the slack"
         );
         assert!(!at(0.0, 0.0, 3.0), "above both");
-        // Far off to the side, below both but nearly in their planes: the sphere's extent
-        // keeps the bound from holding.
+        // Far off to the side, below both but nearly in their planes: within the slack.
         assert!(!at(1e4, 0.0, -0.5));
         // An eye at infinity: only the direction counts.
         assert!(c.faces_away(Vec4::new(0.1, 0.0, -1.0, 0.0)));

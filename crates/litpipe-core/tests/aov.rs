@@ -64,8 +64,8 @@ fn terms_add_up_to_the_unclamped_image_in_every_mode() {
             .map(|(a, b)| a.abs_diff(*b))
             .max()
             .unwrap();
-        assert!(
-            diff <= 1,
+        assert_eq!(
+            diff, 0,
             "{shading:?}: images with and without terms differ by {diff}"
         );
     }

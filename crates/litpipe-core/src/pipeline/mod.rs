@@ -209,7 +209,9 @@ pub struct Outputs {
     /// the renormalised interpolated normal otherwise (0 where nothing was drawn).
     pub normal: bool,
     /// The equation's terms as images: emission, ambient, diffuse and specular, unclamped RGB;
-    /// they add up to `linear`. Each is interpolated the way the shading mode interpolates.
+    /// they add up to `linear` (for Gouraud shading to rounding: the colour interpolates the
+    /// vertices' totals, the images each term). Each is interpolated the way the shading mode
+    /// interpolates.
     pub terms: bool,
     /// The diffuse plus specular contribution of light `K` (in scene order) as an image.
     pub light: Option<usize>,

@@ -219,7 +219,8 @@ pub(crate) struct Chunk {
     pub flat_samples: Vec<Sample>,
     /// (tile, local triangle) pairs before sorting; kept to reuse the memory.
     pairs: Vec<(u32, u16)>,
-    /// Clusters of triangles culled whole (`mesh::Cluster`).
+    /// Clusters of triangles culled whole (`mesh::Cluster`); one that straddles two chunks
+    /// counts in both.
     pub clusters_culled: u32,
 }
 
@@ -264,10 +265,11 @@ pub(crate) fn setup_chunk(
         let (cull, mirrored) = (ctx.settings.cull, object.mirrored);
         // Built by the renderer before setup, for a frame that culls back faces.
         let clusters = match cull {
-            Cull::Back => triangles.scene.objects[o]
-                .mesh
-                .built_clusters()
-                .unwrap_or(&[]),
+            Cull::Back => {
+                let built = triangles.scene.objects[o].mesh.built_clusters();
+                debug_assert!(built.is_some(), "clusters are built before setup");
+                built.unwrap_or(&[])
+            }
             _ => &[],
         };
         let (mut local, local_end) = (t - first, end - first);
