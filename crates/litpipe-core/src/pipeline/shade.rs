@@ -159,8 +159,7 @@ impl TriGeometry {
     /// The eye-space position and unit shading normal at pixel `(x, y)`.
     #[inline]
     pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
-        let dx = (x - self.weights.origin[0]) as f32;
-        let dy = (y - self.weights.origin[1]) as f32;
+        let (dx, dy) = self.weights.offsets(x, y);
         let (p, n) = self.at_lanes::<f32>(dx, dy);
         (p.into(), n.into())
     }
@@ -217,6 +216,12 @@ impl<R: Real> LaneWeights<R> {
 }
 
 impl WeightPlanes {
+    /// Pixel `(x, y)`'s offsets from the planes' origin, as every interpolation takes them.
+    #[inline(always)]
+    fn offsets(&self, x: i32, y: i32) -> (f32, f32) {
+        ((x - self.origin[0]) as f32, (y - self.origin[1]) as f32)
+    }
+
     /// The planes in every lane.
     #[inline(always)]
     fn splat<R: Real>(&self) -> LaneWeights<R> {
@@ -289,8 +294,7 @@ impl TriColors {
     /// pixel-at-a-time and the many-lane paths give the same bits by construction.
     #[inline]
     fn at(&self, x: i32, y: i32) -> Vec3 {
-        let dx = (x - self.weights.origin[0]) as f32;
-        let dy = (y - self.weights.origin[1]) as f32;
+        let (dx, dy) = self.weights.offsets(x, y);
         self.splat::<f32>()
             .at(dx, dy, self.weights.perspective)
             .into()
@@ -369,13 +373,8 @@ pub(crate) fn shade_sample(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Sam
             // original vertices.
             let corners = Corners::of(chunk, tri);
             let planes = WeightPlanes::new(tri, ctx.settings.interpolation);
-            let (dx, dy) = (x - planes.origin[0], y - planes.origin[1]);
-            let w = corners.weights(
-                planes
-                    .splat::<f32>()
-                    .at(dx as f32, dy as f32, planes.perspective)
-                    .into(),
-            );
+            let (dx, dy) = planes.offsets(x, y);
+            let w = corners.weights(planes.splat::<f32>().at(dx, dy, planes.perspective).into());
             let s = if tri.back_facing() && ctx.settings.two_sided {
                 &inputs.vertices.sample_back
             } else {
@@ -743,8 +742,7 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
             let (chunk, tri) = inputs.lookup(id);
             TriColors::new(inputs, chunk, tri)
         });
-        let dx0 = (x - t.weights.origin[0]) as f32;
-        let dy = (y - t.weights.origin[1]) as f32;
+        let (dx0, dy) = t.weights.offsets(x, y);
         if run >= DIRECT_RUN {
             let lanes = t.splat::<Lanes<N>>();
             for group in (0..run).step_by(N) {
@@ -884,8 +882,7 @@ fn geometry_pass<const N: usize>(
                 material_of(inputs, tri),
             )
         });
-        let dx0 = (x - g.weights.origin[0]) as f32;
-        let dy = (y - g.weights.origin[1]) as f32;
+        let (dx0, dy) = g.weights.offsets(x, y);
         if run >= DIRECT_RUN {
             let t = g.splat::<Lanes<N>>();
             for group in (0..run).step_by(N) {
