@@ -147,7 +147,49 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        lanes!(|i| pow(self.0[i], e.0[i]))
+        let e0 = e.0[0];
+        if e.0
+            .iter()
+            .fold(true, |same, &ei| same & (ei.to_bits() == e0.to_bits()))
+        {
+            // One exponent in every lane (one material): the choice between the two ways of
+            // `pow` is made once, and the squarings' count is a loop over the exponent's bits.
+            if let Some(n) = whole_exponent(e0) {
+                let floor = squaring_floor(n);
+                let x = lanes!(|i| if self.0[i] >= floor { self.0[i] } else { 0.0 });
+                return pow_whole(x, n);
+            }
+            return lanes!(|i| pow_exp_log(self.0[i], e.0[i]));
+        }
+        // Lanes of different materials: each lane as `pow` computes it. Squaring for every
+        // lane's bits with a factor of exactly 1 where a lane's bit is clear gives each lane
+        // the products of its own exponent, so the results equal the scalar ones.
+        let mut whole = [0u32; N];
+        let mut floor = [0.0f32; N];
+        let mut is_whole = [false; N];
+        for i in 0..N {
+            if let Some(n) = whole_exponent(e.0[i]) {
+                (whole[i], floor[i], is_whole[i]) = (n, squaring_floor(n), true);
+            }
+        }
+        let mut base = lanes!(|i| if self.0[i] >= floor[i] {
+            self.0[i]
+        } else {
+            0.0
+        });
+        let mut r = Lanes::splat(1.0);
+        let bits = u32::BITS - whole.iter().fold(0, |all, &n| all | n).leading_zeros();
+        for bit in 0..bits {
+            r = lanes!(|i| r.0[i]
+                * if (whole[i] >> bit) & 1 == 1 {
+                    base.0[i]
+                } else {
+                    1.0
+                });
+            base = base * base;
+        }
+        let general = lanes!(|i| pow_exp_log(self.0[i], e.0[i]));
+        lanes!(|i| if is_whole[i] { r.0[i] } else { general.0[i] })
     }
     #[inline(always)]
     fn where_positive(c: Self, a: Self) -> Self {
@@ -306,15 +348,71 @@ impl<const N: usize> V3<Lanes<N>> {
     }
 }
 
-/// `x^e` for `x >= 0` and finite `e >= 0` as `2^(e log2 x)`, with polynomial `log2` and `exp2`
-/// built from operations every SIMD level has (no libm call, no table), so eight lanes compile
-/// to straight vector code. Relative error below 1e-5 for the exponents materials use.
-/// `0^0 = 1`, `0^e = 0`; `x^e` underflows to 0 below `2^-126`.
+/// `x^e` for `x >= 0` and finite `e >= 0`, with operations every SIMD level has (no libm call,
+/// no table), so that eight or sixteen lanes compile to straight vector code:
 ///
-/// Every special case is a select after the arithmetic rather than a branch around it, so that
-/// a loop over lanes vectorises.
+/// - for a whole exponent up to [`MAX_SQUARED`] (shininess is usually one), by repeated
+///   squaring: a handful of multiplications, relative error below 3e-6;
+///   bases so small that a product could be subnormal (`x^e` below about `2^-120`) give 0, as
+///   subnormal arithmetic is slow on many CPUs;
+/// - otherwise as `2^(e log2 x)`, with polynomial `log2` and `exp2`, relative error below 2e-6
+///   for the exponents materials use; `x^e` underflows to 0 below `2^-126`.
+///
+/// `0^0 = 1`, `0^e = 0`.
 #[inline(always)]
 pub fn pow(x: f32, e: f32) -> f32 {
+    match whole_exponent(e) {
+        Some(n) => pow_whole(if x >= squaring_floor(n) { x } else { 0.0 }, n),
+        None => pow_exp_log(x, e),
+    }
+}
+
+/// The largest exponent [`pow`] computes by repeated squaring.
+pub const MAX_SQUARED: u32 = 64;
+
+/// `e` as a whole number if it is one and at most [`MAX_SQUARED`].
+#[inline(always)]
+fn whole_exponent(e: f32) -> Option<u32> {
+    // `e as u32` is exact here: 0 <= e <= 64 and whole.
+    (e >= 0.0 && e <= MAX_SQUARED as f32 && e == e.trunc()).then_some(e as u32)
+}
+
+/// The smallest base [`pow_whole`] takes for exponent `n`, `2^-floor(120 / n)`: below it `x^n`
+/// is below `2^-120` or so and the products could reach subnormal numbers, whose arithmetic is
+/// slow on many CPUs. Bases below it give 0, where the true power is invisible anyway (below
+/// `2^-60` for any `n` up to [`MAX_SQUARED`]). A power of two from the exponent bits alone:
+/// cheap, and the same for every SIMD level.
+#[inline(always)]
+fn squaring_floor(n: u32) -> f32 {
+    match 120u32.checked_div(n) {
+        Some(k) => f32::from_bits((127 - k) << 23),
+        None => 0.0,
+    }
+}
+
+/// `x^n` by repeated squaring: `x^(2^k)` for each bit `k` of `n`, multiplied into the result
+/// from the lowest bit up. The same multiplications in the same order for one lane or many.
+#[inline(always)]
+fn pow_whole<R: Real>(x: R, n: u32) -> R {
+    let mut r = R::splat(1.0);
+    let mut base = x;
+    let mut n = n;
+    while n != 0 {
+        if n & 1 == 1 {
+            r = r * base;
+        }
+        n >>= 1;
+        if n != 0 {
+            base = base * base;
+        }
+    }
+    r
+}
+
+/// `x^e` as `2^(e log2 x)` for `x >= 0`: 1 at `0^0`, 0 at `0^e`. Every special case is a select
+/// after the arithmetic rather than a branch around it, so that a loop over lanes vectorises.
+#[inline(always)]
+fn pow_exp_log(x: f32, e: f32) -> f32 {
     let r = exp2(e * log2(x));
     let at_zero = if e == 0.0 { 1.0 } else { 0.0 };
     if x > 0.0 { r } else { at_zero }
@@ -387,6 +485,65 @@ mod tests {
         assert_eq!(pow(1.0, 50.0), 1.0);
         assert_eq!(pow(2.0, 3.0), 8.0);
         assert_eq!(pow(1e-30, 10.0), 0.0);
+    }
+
+    #[test]
+    fn whole_exponents_are_squared_accurately() {
+        // Every whole exponent `pow` squares, over the bases that matter for a highlight.
+        let mut worst = 0.0f64;
+        for n in 0..=MAX_SQUARED {
+            for i in 0..=4000 {
+                let x = i as f32 / 4000.0;
+                let want = (x as f64).powi(n as i32);
+                let got = pow(x, n as f32) as f64;
+                // Relative where the value is visible; flushed bases give below 2^-60.
+                let err = (got - want).abs() / want.max(1e-3);
+                worst = worst.max(err);
+                if got == 0.0 && x > 0.0 {
+                    assert!(want < 2f64.powi(-60), "{x}^{n} = {want} flushed to 0");
+                }
+                // And nothing subnormal on the way: the result is 0 or normal.
+                assert!(
+                    got == 0.0 || got >= f32::MIN_POSITIVE as f64,
+                    "{x}^{n} = {got}"
+                );
+            }
+        }
+        // At most a half-ulp per multiplication: 2.0e-6 here for exponents up to 64, against
+        // the exponential path's 1.2e-6. A squaring short (x^(n-1)) is off by far more.
+        assert!(worst < 3e-6, "worst relative error {worst}");
+        assert_eq!(pow(0.5, 3.0), 0.125);
+        assert_eq!(pow(3.0, 4.0), 81.0);
+        assert_eq!(pow(0.7, 1.0), 0.7);
+        assert_eq!(pow(0.7, 0.0), 1.0);
+        // Just past the largest squared exponent, the exponential path.
+        assert_eq!(pow(0.9, 65.0), pow_exp_log(0.9, 65.0));
+        assert_eq!(pow(0.9, 32.5), pow_exp_log(0.9, 32.5));
+    }
+
+    #[test]
+    fn lanes_give_the_scalar_pow_for_one_exponent_and_for_mixed_ones() {
+        let bases: [f32; 16] = [
+            0.0, 1e-30, 0.03, 0.0741, 0.1, 0.25, 0.5, 0.75, 0.9, 0.99, 0.999, 1.0, 1.0000001,
+            0.333, 0.6, 0.8,
+        ];
+        let exponents = [
+            0.0f32, 1.0, 2.0, 5.0, 7.5, 32.0, 63.0, 64.0, 65.0, 100.0, 0.5,
+        ];
+        let x = Lanes::<16>(bases);
+        for e in exponents {
+            // One exponent in every lane.
+            let got = x.powf(Lanes::splat(e));
+            for (&b, g) in bases.iter().zip(got.0) {
+                assert_eq!(g.to_bits(), pow(b, e).to_bits(), "{b}^{e}");
+            }
+        }
+        // A different exponent in each lane: whole, fractional, zero and past the squared range.
+        let mixed = Lanes::<16>(std::array::from_fn(|i| exponents[i % exponents.len()]));
+        let got = x.powf(mixed);
+        for ((&b, e), g) in bases.iter().zip(mixed.0).zip(got.0) {
+            assert_eq!(g.to_bits(), pow(b, e).to_bits(), "{b}^{e}");
+        }
     }
 
     #[test]
