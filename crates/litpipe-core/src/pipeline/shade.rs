@@ -122,14 +122,142 @@ impl WeightPlanes {
     }
 }
 
+/// `K` attributes of a set-up triangle as planes over the pixel grid (Heckbert and Moreton
+/// 1991). With perspective-correct interpolation, attribute `k` at offsets `dx, dy` from the
+/// bounding box's corner is
+///
+/// ```text
+/// (c0[k] + cdx[k] dx + cdy[k] dy) / (d0 + ddx dx + ddy dy)
+/// ```
+///
+/// whose numerator is `sum_i a_ik l_i / w_i` and denominator `sum_i l_i / w_i`: both linear in
+/// screen space, as the weights `l_i` are ([`WeightPlanes`]), so `b_i = (l_i / w_i) / sum_j
+/// (l_j / w_j)` blends the corners' values. With screen-space interpolation the numerator is
+/// `sum_i a_ik l_i` and the denominator 1. Built once per triangle and tile from its weight
+/// planes; per pixel, two products and two sums per attribute and one division.
+#[derive(Clone, Copy)]
+pub(crate) struct Planes<const K: usize> {
+    origin: [i32; 2],
+    c0: [f32; K],
+    cdx: [f32; K],
+    cdy: [f32; K],
+    /// `d0, ddx, ddy`.
+    den: [f32; 3],
+    perspective: bool,
+}
+
+impl<const K: usize> Planes<K> {
+    /// The planes of `values`, the attributes at the set-up triangle's three corners.
+    fn new(tri: &TriSetup, interpolation: Interpolation, values: [[f32; K]; 3]) -> Self {
+        let w = WeightPlanes::new(tri, interpolation);
+        // The weight planes over `w` at each corner (the weights themselves in screen space),
+        // blended with the corners' values.
+        let q = if w.perspective { w.inv_w } else { Vec3::ONE };
+        let [s0, sdx, sdy] = [w.l0 * q, w.ldx * q, w.ldy * q];
+        let blend = |s: Vec3| -> [f32; K] {
+            std::array::from_fn(|k| values[0][k] * s.x + values[1][k] * s.y + values[2][k] * s.z)
+        };
+        Planes {
+            origin: w.origin,
+            c0: blend(s0),
+            cdx: blend(sdx),
+            cdy: blend(sdy),
+            den: [s0, sdx, sdy].map(|s| s.x + s.y + s.z),
+            perspective: w.perspective,
+        }
+    }
+
+    /// Planes that no triangle has, for caches' empty slots.
+    const UNUSED: Self = Planes {
+        origin: [0, 0],
+        c0: [0.0; K],
+        cdx: [0.0; K],
+        cdy: [0.0; K],
+        den: [1.0, 0.0, 0.0],
+        perspective: false,
+    };
+
+    /// Pixel `(x, y)`'s offsets from the planes' origin, as every interpolation takes them.
+    #[inline(always)]
+    fn offsets(&self, x: i32, y: i32) -> (f32, f32) {
+        ((x - self.origin[0]) as f32, (y - self.origin[1]) as f32)
+    }
+
+    /// The planes in every lane.
+    #[inline(always)]
+    fn splat<R: Real>(&self) -> LanePlanes<R, K> {
+        LanePlanes {
+            c0: self.c0.map(R::splat),
+            cdx: self.cdx.map(R::splat),
+            cdy: self.cdy.map(R::splat),
+            den: self.den.map(R::splat),
+        }
+    }
+}
+
+/// A triangle's attribute planes per lane (see [`Planes`]). Each lane may hold a different
+/// triangle.
+struct LanePlanes<R, const K: usize> {
+    c0: [R; K],
+    cdx: [R; K],
+    cdy: [R; K],
+    den: [R; 3],
+}
+
+impl<R: Real, const K: usize> LanePlanes<R, K> {
+    /// The numerators at offsets `dx, dy` from the bounding box's corner, and one over the
+    /// denominator (1 with screen-space interpolation), one pixel per lane: the same
+    /// operations for one lane or many.
+    #[inline(always)]
+    fn at(&self, dx: R, dy: R, perspective: bool) -> ([R; K], R) {
+        let mut num = [R::splat(0.0); K];
+        for (k, out) in num.iter_mut().enumerate() {
+            *out = self.c0[k] + self.cdx[k] * dx + self.cdy[k] * dy;
+        }
+        let inv = if perspective {
+            R::splat(1.0) / (self.den[0] + self.den[1] * dx + self.den[2] * dy)
+        } else {
+            R::splat(1.0)
+        };
+        (num, inv)
+    }
+}
+
+impl<R: Real> LanePlanes<R, 6> {
+    /// Phong: the eye-space position and unit shading normal. The normal's numerator is
+    /// normalised as it is: the denominator, positive, only scales it.
+    #[inline(always)]
+    fn position_normal(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
+        let ([px, py, pz, nx, ny, nz], inv) = self.at(dx, dy, perspective);
+        let p = V3 {
+            x: px,
+            y: py,
+            z: pz,
+        };
+        let n = V3 {
+            x: nx,
+            y: ny,
+            z: nz,
+        };
+        (p * inv, n.normalize_or_zero())
+    }
+}
+
+impl<R: Real> LanePlanes<R, 3> {
+    /// Gouraud: the unclamped colour.
+    #[inline(always)]
+    fn color(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
+        let ([x, y, z], inv) = self.at(dx, dy, perspective);
+        V3 { x, y, z } * inv
+    }
+}
+
 /// Eye-space positions and shading normals (not yet renormalised, already flipped for
-/// two-sided back faces) at the three vertices of a set-up triangle, with its weight planes:
-/// computed once per triangle and reused for each of its pixels.
+/// two-sided back faces) of a set-up triangle as attribute planes: computed once per triangle
+/// and reused for each of its pixels.
 #[derive(Clone, Copy)]
 pub(crate) struct TriGeometry {
-    p: [Vec3; 3],
-    n: [Vec3; 3],
-    weights: WeightPlanes,
+    planes: Planes<6>,
 }
 
 impl TriGeometry {
@@ -149,50 +277,27 @@ impl TriGeometry {
         if tri.back_facing() && ctx.settings.two_sided {
             n = n.map(|n| -n);
         }
+        let p = corners.values(&v.eye_position);
+        let values = std::array::from_fn(|i| [p[i].x, p[i].y, p[i].z, n[i].x, n[i].y, n[i].z]);
         TriGeometry {
-            p: corners.values(&v.eye_position),
-            n,
-            weights: WeightPlanes::new(tri, ctx.settings.interpolation),
+            planes: Planes::new(tri, ctx.settings.interpolation, values),
         }
     }
 
     /// The eye-space position and unit shading normal at pixel `(x, y)`.
     #[inline]
     pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
-        let (dx, dy) = self.weights.offsets(x, y);
-        let (p, n) = self.at_lanes::<f32>(dx, dy);
+        let (dx, dy) = self.planes.offsets(x, y);
+        let (p, n) = self
+            .planes
+            .splat::<f32>()
+            .position_normal(dx, dy, self.planes.perspective);
         (p.into(), n.into())
-    }
-
-    /// [`TriGeometry::at`] for one pixel per lane, `dx, dy` from the bounding box's corner:
-    /// the same operations in the same order for one lane or eight.
-    #[inline(always)]
-    pub(crate) fn at_lanes<R: Real>(&self, dx: R, dy: R) -> (V3<R>, V3<R>) {
-        self.splat().at(dx, dy, self.weights.perspective)
-    }
-
-    /// The triangle's constants in every lane.
-    #[inline(always)]
-    fn splat<R: Real>(&self) -> LaneTriangle<R> {
-        LaneTriangle {
-            w: self.weights.splat(),
-            p: [
-                V3::splat(self.p[0]),
-                V3::splat(self.p[1]),
-                V3::splat(self.p[2]),
-            ],
-            n: [
-                V3::splat(self.n[0]),
-                V3::splat(self.n[1]),
-                V3::splat(self.n[2]),
-            ],
-        }
     }
 }
 
-/// A triangle's weight planes per lane (see [`WeightPlanes`]): the weights at its bounding
-/// box's corner, their steps in x and y, and `1 / w` at its corners. Each lane may hold a
-/// different triangle.
+/// A set-up triangle's screen-space weights per lane (see [`WeightPlanes`]): the weights at
+/// its bounding box's corner, their steps in x and y, and `1 / w` at its corners.
 struct LaneWeights<R> {
     l0: V3<R>,
     ldx: V3<R>,
@@ -202,7 +307,7 @@ struct LaneWeights<R> {
 
 impl<R: Real> LaneWeights<R> {
     /// The weights of the triangle's vertices at offsets `dx, dy` from the bounding box's
-    /// corner, one pixel per lane ([`WeightPlanes::at`] is this with one lane).
+    /// corner, normalised: `b_i` of the module's introduction.
     #[inline(always)]
     fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
         let l = self.l0 + self.ldx * dx + self.ldy * dy;
@@ -216,7 +321,7 @@ impl<R: Real> LaneWeights<R> {
 }
 
 impl WeightPlanes {
-    /// Pixel `(x, y)`'s offsets from the planes' origin, as every interpolation takes them.
+    /// Pixel `(x, y)`'s offsets from the planes' origin.
     #[inline(always)]
     fn offsets(&self, x: i32, y: i32) -> (f32, f32) {
         ((x - self.origin[0]) as f32, (y - self.origin[1]) as f32)
@@ -234,79 +339,34 @@ impl WeightPlanes {
     }
 }
 
-/// A triangle's interpolation constants per lane (see [`TriGeometry`]): its weight planes and
-/// the corners' positions and normals. Each lane may hold a different triangle.
-struct LaneTriangle<R> {
-    w: LaneWeights<R>,
-    p: [V3<R>; 3],
-    n: [V3<R>; 3],
-}
-
-impl<R: Real> LaneTriangle<R> {
-    /// The eye-space position and unit shading normal at offsets `dx, dy` from the bounding
-    /// box's corner, one pixel per lane; every lane does the same operations as one lane.
-    #[inline(always)]
-    fn at(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
-        let b = self.w.at(dx, dy, perspective);
-        (mix(&self.p, &b), mix(&self.n, &b).normalize_or_zero())
-    }
-}
-
-/// Gouraud: a triangle's weight planes and the corners' colours per lane (see [`TriColors`]).
-struct LaneColors<R> {
-    w: LaneWeights<R>,
-    c: [V3<R>; 3],
-}
-
-impl<R: Real> LaneColors<R> {
-    /// The unclamped colour at offsets `dx, dy` from the bounding box's corner, one pixel per
-    /// lane ([`TriColors::at`] is this with one lane).
-    #[inline(always)]
-    fn at(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
-        mix(&self.c, &self.w.at(dx, dy, perspective))
-    }
-}
-
-/// `b.x v0 + b.y v1 + b.z v2`. A function rather than a closure: a closure inside a
-/// `#[target_feature]` function that is not inlined would be compiled without the feature.
-#[inline(always)]
-fn mix<R: Real>(v: &[V3<R>; 3], b: &V3<R>) -> V3<R> {
-    v[0] * b.x + v[1] * b.y + v[2] * b.z
-}
-
-/// Gouraud: the unclamped vertex colours at a set-up triangle's three vertices, with its
-/// weight planes, for the colour-only path.
+/// Gouraud: the unclamped vertex colours of a set-up triangle as attribute planes, for the
+/// colour-only path.
 #[derive(Clone, Copy)]
 struct TriColors {
-    c: [Vec3; 3],
-    weights: WeightPlanes,
+    planes: Planes<3>,
 }
 
 impl TriColors {
     fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
+        let c = Corners::of(chunk, tri).values(gouraud_colors(inputs, tri));
         TriColors {
-            c: Corners::of(chunk, tri).values(gouraud_colors(inputs, tri)),
-            weights: WeightPlanes::new(tri, inputs.ctx.settings.interpolation),
+            planes: Planes::new(
+                tri,
+                inputs.ctx.settings.interpolation,
+                c.map(|c| c.to_array()),
+            ),
         }
     }
 
-    /// The unclamped colour at pixel `(x, y)`: [`LaneColors::at`] with one lane, so that the
-    /// pixel-at-a-time and the many-lane paths give the same bits by construction.
+    /// The unclamped colour at pixel `(x, y)`: [`LanePlanes::color`] with one lane, so that
+    /// the pixel-at-a-time and the many-lane paths give the same bits by construction.
     #[inline]
     fn at(&self, x: i32, y: i32) -> Vec3 {
-        let (dx, dy) = self.weights.offsets(x, y);
-        self.splat::<f32>()
-            .at(dx, dy, self.weights.perspective)
+        let (dx, dy) = self.planes.offsets(x, y);
+        self.planes
+            .splat::<f32>()
+            .color(dx, dy, self.planes.perspective)
             .into()
-    }
-
-    /// The constants in every lane.
-    #[inline(always)]
-    fn splat<R: Real>(&self) -> LaneColors<R> {
-        LaneColors {
-            w: self.weights.splat(),
-            c: self.c.map(V3::splat),
-        }
     }
 }
 
@@ -648,7 +708,7 @@ fn shade_tile_reference(inputs: &ShadeInputs, rect: Rect, buf: &TileBuffers, tar
 /// position and normal into the tile's G-buffer (structure of arrays), pass 2 evaluates the
 /// equation on groups of 8 or 16 with [`illuminate_lanes`] and writes each pixel's bytes, pass 3
 /// writes the rows. The result is bit-identical to the per-pixel path: pass 1 is the same
-/// [`LaneTriangle::at`] as [`geometry`], pass 2 the same equation with the same operations per lane.
+/// [`LanePlanes::position_normal`] as [`geometry`], pass 2 the same equation with the same operations per lane.
 fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, target: &FrameTarget) {
     let ctx = inputs.ctx;
     let gb = &mut buf.gbuffer;
@@ -681,7 +741,7 @@ fn write_rows(rect: Rect, rgb: &[u32], target: &FrameTarget) {
 
 /// Gouraud shading many pixels at a time: pass 1 interpolates every visible pixel's vertex
 /// colours and encodes them into the tile's bytes, pass 2 writes the rows. Bit-identical to
-/// the pixel-at-a-time path: [`TriColors::at`] is [`LaneColors::at`] with one lane.
+/// the pixel-at-a-time path: [`TriColors::at`] is [`LanePlanes::color`] with one lane.
 fn shade_tile_gouraud_lanes(
     inputs: &ShadeInputs,
     rect: Rect,
@@ -742,18 +802,19 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
             let (chunk, tri) = inputs.lookup(id);
             TriColors::new(inputs, chunk, tri)
         });
-        let (dx0, dy) = t.weights.offsets(x, y);
+        let (dx0, dy) = t.planes.offsets(x, y);
         if run >= DIRECT_RUN {
-            let lanes = t.splat::<Lanes<N>>();
+            let lanes = t.planes.splat::<Lanes<N>>();
             for group in (0..run).step_by(N) {
                 let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                let c = lanes.at(dx, Lanes::<N>::splat(dy), perspective);
+                let c = lanes.color(dx, Lanes::<N>::splat(dy), perspective);
                 let place = at + group;
                 gb.rgb[place..place + N].copy_from_slice(&encode_lanes(&c, encoding));
             }
         } else {
             for j in 0..run {
-                gb.stage.push_colors(t, dx0 + j as f32, dy, (at + j) as u16);
+                gb.stage
+                    .push(&t.planes, dx0 + j as f32, dy, 0, (at + j) as u16);
                 if gb.stage.len == STAGE {
                     flush_colors::<N>(gb, perspective, encoding);
                 }
@@ -774,12 +835,8 @@ fn flush_colors<const N: usize>(
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
         let st = &*gb.stage.fields;
-        let t = LaneColors {
-            w: st.weights::<N>(base),
-            c: [st.v3::<N>(12, base), st.v3(15, base), st.v3(18, base)],
-        };
-        let (dx, dy) = st.offsets::<N>(base);
-        let c = t.at(dx, dy, perspective);
+        let (t, dx, dy) = st.planes::<N, 3>(base);
+        let c = t.color(dx, dy, perspective);
         let packed = encode_lanes(&c, encoding);
         let pixels = &gb.stage.pixel[base..(base + N).min(len)];
         for (&pixel, rgb) in pixels.iter().zip(packed) {
@@ -882,12 +939,12 @@ fn geometry_pass<const N: usize>(
                 material_of(inputs, tri),
             )
         });
-        let (dx0, dy) = g.weights.offsets(x, y);
+        let (dx0, dy) = g.planes.offsets(x, y);
         if run >= DIRECT_RUN {
-            let t = g.splat::<Lanes<N>>();
+            let t = g.planes.splat::<Lanes<N>>();
             for group in (0..run).step_by(N) {
                 let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                let (p, n) = t.at(dx, Lanes::<N>::splat(dy), perspective);
+                let (p, n) = t.position_normal(dx, Lanes::<N>::splat(dy), perspective);
                 if run - group >= N {
                     // A whole group of one triangle: lit here, without the trip through the
                     // G-buffer (the same operations per lane as `light_groups`).
@@ -907,7 +964,7 @@ fn geometry_pass<const N: usize>(
         } else {
             for j in 0..run {
                 gb.stage
-                    .push(g, dx0 + j as f32, dy, material, (at + j) as u16);
+                    .push(&g.planes, dx0 + j as f32, dy, material, (at + j) as u16);
                 if gb.stage.len == STAGE {
                     count = flush_stage::<N>(gb, count, perspective);
                 }
@@ -925,13 +982,8 @@ fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: 
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
         let st = &*gb.stage.fields;
-        let t = LaneTriangle {
-            w: st.weights::<N>(base),
-            p: [st.v3::<N>(12, base), st.v3(15, base), st.v3(18, base)],
-            n: [st.v3::<N>(21, base), st.v3(24, base), st.v3(27, base)],
-        };
-        let (dx, dy) = st.offsets::<N>(base);
-        let (p, n) = t.at(dx, dy, perspective);
+        let (t, dx, dy) = st.planes::<N, 6>(base);
+        let (p, n) = t.position_normal(dx, dy, perspective);
         let pixels: [u16; N] = gb.stage.pixel[base..base + N].try_into().expect("N lanes");
         let materials: [u32; N] = gb.stage.material[base..base + N]
             .try_into()
@@ -1044,10 +1096,10 @@ const _: () = assert!((TILE * TILE).is_power_of_two());
 /// [`GROUP`].
 const STAGE: usize = 64;
 
-/// Short runs' pixels with their triangles' constants, one lane each. For Phong
-/// ([`flush_stage`]) fields 0-11 are the weight planes and `1 / w` (see [`LaneTriangle`]),
-/// 12-20 the corners' positions, 21-29 their normals; for Gouraud ([`flush_colors`]) 12-20
-/// are the corners' colours. Fields 30-31 are `dx, dy`.
+/// Short runs' pixels with their triangles' attribute planes, one lane each: for `K`
+/// attributes (6 for Phong, [`flush_stage`], 3 for Gouraud, [`flush_colors`]), fields `0..K`
+/// are the numerators' values at the origin, `K..2K` and `2K..3K` their steps in x and y,
+/// `3K..3K + 3` the denominator's plane and the next two `dx, dy`.
 struct Stage {
     fields: Box<StageFields>,
     pixel: [u16; STAGE],
@@ -1058,85 +1110,71 @@ struct Stage {
 impl Stage {
     fn new() -> Self {
         Stage {
-            fields: Box::new(StageFields([[1.0; STAGE]; 32])),
+            fields: Box::new(StageFields([[1.0; STAGE]; STAGE_FIELDS])),
             pixel: [0; STAGE],
             material: [0; STAGE],
             len: 0,
         }
     }
 
-    /// Phong: a pixel with its triangle's weight planes, positions and normals.
+    /// Appends a pixel at `dx, dy` from the planes' origin, with its triangle's planes and
+    /// material (unused for Gouraud).
     #[inline(always)]
-    fn push(&mut self, g: &TriGeometry, dx: f32, dy: f32, material: u32, pixel: u16) {
-        let w = &g.weights;
-        self.push_fields(
-            [
-                w.l0, w.ldx, w.ldy, w.inv_w, g.p[0], g.p[1], g.p[2], g.n[0], g.n[1], g.n[2],
-            ],
-            dx,
-            dy,
-            pixel,
-        );
-        self.material[self.len - 1] = material;
-    }
-
-    /// Gouraud: a pixel with its triangle's weight planes and colours.
-    #[inline(always)]
-    fn push_colors(&mut self, t: &TriColors, dx: f32, dy: f32, pixel: u16) {
-        let w = &t.weights;
-        self.push_fields(
-            [w.l0, w.ldx, w.ldy, w.inv_w, t.c[0], t.c[1], t.c[2]],
-            dx,
-            dy,
-            pixel,
-        );
-    }
-
-    /// Appends a pixel: `vectors` from field 0 on, three fields each, and `dx, dy`.
-    #[inline(always)]
-    fn push_fields<const K: usize>(&mut self, vectors: [Vec3; K], dx: f32, dy: f32, pixel: u16) {
+    fn push<const K: usize>(
+        &mut self,
+        planes: &Planes<K>,
+        dx: f32,
+        dy: f32,
+        material: u32,
+        pixel: u16,
+    ) {
         let i = self.len;
-        for (k, v) in vectors.iter().enumerate() {
-            self.fields.0[3 * k][i] = v.x;
-            self.fields.0[3 * k + 1][i] = v.y;
-            self.fields.0[3 * k + 2][i] = v.z;
+        let f = &mut self.fields.0;
+        for k in 0..K {
+            f[k][i] = planes.c0[k];
+            f[K + k][i] = planes.cdx[k];
+            f[2 * K + k][i] = planes.cdy[k];
         }
-        self.fields.0[30][i] = dx;
-        self.fields.0[31][i] = dy;
+        for (k, &d) in planes.den.iter().enumerate() {
+            f[3 * K + k][i] = d;
+        }
+        f[3 * K + 3][i] = dx;
+        f[3 * K + 4][i] = dy;
         self.pixel[i] = pixel;
+        self.material[i] = material;
         self.len = i + 1;
     }
 }
 
-/// The stage's 32 fields of [`STAGE`] pixels each.
-struct StageFields([[f32; STAGE]; 32]);
+/// The fields of the most attributes a stage holds: Phong's six.
+const STAGE_FIELDS: usize = 3 * 6 + 3 + 2;
+
+/// The stage's fields of [`STAGE`] pixels each.
+struct StageFields([[f32; STAGE]; STAGE_FIELDS]);
 
 impl StageFields {
-    /// Fields `field..field + 3` of pixels `at..at + N` as a vector of lanes.
+    /// The planes of `K` attributes and `dx, dy` of pixels `at..at + N`, as [`Stage::push`]
+    /// stored them.
     #[inline(always)]
-    fn v3<const N: usize>(&self, field: usize, at: usize) -> V3<Lanes<N>> {
-        V3 {
-            x: self.lanes(field, at),
-            y: self.lanes(field + 1, at),
-            z: self.lanes(field + 2, at),
+    fn planes<const N: usize, const K: usize>(
+        &self,
+        at: usize,
+    ) -> (LanePlanes<Lanes<N>, K>, Lanes<N>, Lanes<N>) {
+        let mut t = LanePlanes {
+            c0: [Lanes::splat(0.0); K],
+            cdx: [Lanes::splat(0.0); K],
+            cdy: [Lanes::splat(0.0); K],
+            den: [Lanes::splat(0.0); 3],
+        };
+        for k in 0..K {
+            t.c0[k] = self.lanes(k, at);
+            t.cdx[k] = self.lanes(K + k, at);
+            t.cdy[k] = self.lanes(2 * K + k, at);
         }
-    }
-
-    /// The weight planes (fields 0-11) of pixels `at..at + N`.
-    #[inline(always)]
-    fn weights<const N: usize>(&self, at: usize) -> LaneWeights<Lanes<N>> {
-        LaneWeights {
-            l0: self.v3(0, at),
-            ldx: self.v3(3, at),
-            ldy: self.v3(6, at),
-            inv_w: self.v3(9, at),
+        for k in 0..3 {
+            t.den[k] = self.lanes(3 * K + k, at);
         }
-    }
-
-    /// `dx, dy` (fields 30-31) of pixels `at..at + N`.
-    #[inline(always)]
-    fn offsets<const N: usize>(&self, at: usize) -> (Lanes<N>, Lanes<N>) {
-        (self.lanes(30, at), self.lanes(31, at))
+        (t, self.lanes(3 * K + 3, at), self.lanes(3 * K + 4, at))
     }
 
     #[inline(always)]
@@ -1174,26 +1212,24 @@ impl GBuffer {
     /// Room for a whole tile plus one padded group.
     pub fn new() -> Self {
         let n = (TILE * TILE) as usize + GROUP;
-        let unused = TriGeometry {
-            p: [Vec3::ZERO; 3],
-            n: [Vec3::ZERO; 3],
-            weights: WeightPlanes {
-                origin: [0, 0],
-                l0: Vec3::ZERO,
-                ldx: Vec3::ZERO,
-                ldy: Vec3::ZERO,
-                inv_w: Vec3::ZERO,
-                perspective: false,
-            },
-        };
         GBuffer {
-            cache: vec![(NO_TRIANGLE, (unused, 0)); CACHE],
+            cache: vec![
+                (
+                    NO_TRIANGLE,
+                    (
+                        TriGeometry {
+                            planes: Planes::UNUSED
+                        },
+                        0
+                    )
+                );
+                CACHE
+            ],
             colors: vec![
                 (
                     NO_TRIANGLE,
                     TriColors {
-                        c: [Vec3::ZERO; 3],
-                        weights: unused.weights
+                        planes: Planes::UNUSED
                     }
                 );
                 CACHE
