@@ -4,7 +4,9 @@
 //!
 //! [`Real`] is implemented by `f32` and by [`Lanes<N>`] ([`F32x8`], [`F32x16`]), lanes stored as
 //! an array whose operations are plain per-lane loops: inside a function compiled with AVX2 or
-//! AVX-512 LLVM turns each into one or two vector instructions. Every operation is the same IEEE
+//! AVX-512 LLVM turns each into one or two vector instructions. On x86-64 the AVX2 functions use
+//! `Avx2x16` instead, the same operations written with intrinsics (see `avx2.rs` for why).
+//! [`Wide`] converts either to and from arrays. Every operation is the same IEEE
 //! operation per lane (no fused multiply-add, no approximate reciprocal), so an `N`-wide
 //! evaluation gives bit-for-bit the result of `N` scalar ones on every SIMD level.
 //!
@@ -91,6 +93,31 @@ impl Real for f32 {
         self.is_finite()
     }
 }
+
+/// [`Real`] numbers of `N` lanes that convert to and from arrays: the pipeline's SIMD code is
+/// generic over them, so that a level can bring its own lane type.
+pub trait Wide<const N: usize>: Real {
+    /// Lane `i` is `a[i]`.
+    fn from_array(a: [f32; N]) -> Self;
+    /// The lanes in order.
+    fn to_array(self) -> [f32; N];
+}
+
+impl<const N: usize> Wide<N> for Lanes<N> {
+    #[inline(always)]
+    fn from_array(a: [f32; N]) -> Self {
+        Lanes(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f32; N] {
+        self.0
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx2::Avx2x16;
 
 /// `N` `f32` lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -384,9 +411,19 @@ fn whole_exponent(e: f32) -> Option<u32> {
 /// cheap, and the same for every SIMD level.
 #[inline(always)]
 fn squaring_floor(n: u32) -> f32 {
-    match 120u32.checked_div(n) {
-        Some(k) => f32::from_bits((127 - k) << 23),
-        None => 0.0,
+    // `floor(120 / n)` from a table: an integer division per `pow` is slow.
+    const SHIFTS: [u32; MAX_SQUARED as usize + 1] = {
+        let mut t = [0; MAX_SQUARED as usize + 1];
+        let mut n = 1;
+        while n <= MAX_SQUARED as usize {
+            t[n] = 120 / n as u32;
+            n += 1;
+        }
+        t
+    };
+    match SHIFTS.get(n as usize) {
+        Some(&k) if n > 0 => f32::from_bits((127 - k) << 23),
+        _ => 0.0,
     }
 }
 

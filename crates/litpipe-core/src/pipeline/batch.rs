@@ -9,7 +9,9 @@
 use super::setup::TriSetup;
 use super::vertex::ObjectInfo;
 use super::{FrameContext, SimdLevel};
-use crate::lanes::{Lanes, Real, V3};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::Avx2x16;
+use crate::lanes::{Lanes, Real, V3, Wide};
 use crate::lighting::{LaneMaterial, illuminate, illuminate_lanes};
 use crate::scene::Material;
 use glam::Vec3;
@@ -48,7 +50,7 @@ pub(crate) fn illuminate_points(
             // Safety: as above.
             unsafe { points_avx2(ctx, material, p, n, sign, out) }
         }
-        _ => points::<8>(ctx, material, p, n, sign, out),
+        _ => points::<Lanes<8>, 8>(ctx, material, p, n, sign, out),
     }
 }
 
@@ -61,14 +63,14 @@ simd_fns! {
         sign: f32,
         out: &mut [Vec3],
     ) {
-        avx2: points::<16>(ctx, material, p, n, sign, out),
-        avx512: points::<16>(ctx, material, p, n, sign, out),
+        avx2: points::<Avx2x16, 16>(ctx, material, p, n, sign, out),
+        avx512: points::<Lanes<16>, 16>(ctx, material, p, n, sign, out),
     }
 }
 
 /// `N` points at a time; the last group repeats its last point in the unused lanes.
 #[inline(always)]
-fn points<const N: usize>(
+fn points<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
     material: &Material,
     p: &[Vec3],
@@ -76,7 +78,7 @@ fn points<const N: usize>(
     sign: f32,
     out: &mut [Vec3],
 ) {
-    let m = material_splat::<N>(material);
+    let m = material_splat::<W>(material);
     for base in (0..out.len()).step_by(N) {
         let len = (out.len() - base).min(N);
         let at = |i: usize| base + i.min(len - 1);
@@ -91,8 +93,8 @@ fn points<const N: usize>(
         };
         light_into(
             ctx,
-            gather(p, 1.0),
-            gather(n, sign),
+            wide3(gather(p, 1.0)),
+            wide3(gather(n, sign)),
             &m,
             &mut out[base..base + len],
         );
@@ -119,7 +121,7 @@ pub(crate) fn flat_colors(
         eye_position,
     };
     match ctx.simd {
-        SimdLevel::Scalar => flat_lanes::<1>(&f, out),
+        SimdLevel::Scalar => flat_lanes::<Lanes<1>, 1>(&f, out),
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
@@ -130,7 +132,7 @@ pub(crate) fn flat_colors(
             // Safety: as above.
             unsafe { flat_avx2(&f, out) }
         }
-        _ => flat_lanes::<8>(&f, out),
+        _ => flat_lanes::<Lanes<8>, 8>(&f, out),
     }
 }
 
@@ -144,14 +146,14 @@ struct FlatInputs<'a> {
 
 simd_fns! {
     fn (flat_avx2, flat_avx512)(f: &FlatInputs, out: &mut [Vec3]) {
-        avx2: flat_lanes::<16>(f, out),
-        avx512: flat_lanes::<16>(f, out),
+        avx2: flat_lanes::<Avx2x16, 16>(f, out),
+        avx512: flat_lanes::<Lanes<16>, 16>(f, out),
     }
 }
 
 /// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle.
 #[inline(always)]
-fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
+fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
     let ctx = f.ctx;
     let two_sided = ctx.settings.two_sided;
     for base in (0..f.tris.len()).step_by(N) {
@@ -173,11 +175,14 @@ fn flat_lanes<const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
             sign.0[i] = if flip { -1.0 } else { 1.0 };
             ids[i] = object.material;
         }
-        let (centroid, n) = centroid_and_normal(&p, sign);
+        let (centroid, n) = centroid_and_normal(
+            &[wide3(p[0]), wide3(p[1]), wide3(p[2])],
+            W::from_array(sign.0),
+        );
         let m = if ids.iter().fold(true, |same, &id| same & (id == ids[0])) {
-            material_splat::<N>(&ctx.materials[ids[0] as usize])
+            material_splat::<W>(&ctx.materials[ids[0] as usize])
         } else {
-            material_gather::<N>(ctx, &ids)
+            material_gather::<W, N>(ctx, &ids)
         };
         light_into(ctx, centroid, n, &m, &mut out[base..base + len]);
     }
@@ -195,16 +200,27 @@ pub(crate) fn centroid_and_normal<R: Real>(p: &[V3<R>; 3], sign: R) -> (V3<R>, V
 
 /// The equation at `N` points; the first `out.len()` lanes go to `out`.
 #[inline(always)]
-fn light_into<const N: usize>(
+fn light_into<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
-    p: V3<Lanes<N>>,
-    n: V3<Lanes<N>>,
-    m: &LaneMaterial<Lanes<N>>,
+    p: V3<W>,
+    n: V3<W>,
+    m: &LaneMaterial<W>,
     out: &mut [Vec3],
 ) {
     let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    let [x, y, z] = [c.x.to_array(), c.y.to_array(), c.z.to_array()];
     for (lane, out) in out.iter_mut().enumerate() {
-        *out = c.lane(lane);
+        *out = Vec3::new(x[lane], y[lane], z[lane]);
+    }
+}
+
+/// Array lanes as the level's lane type.
+#[inline(always)]
+fn wide3<W: Wide<N>, const N: usize>(v: V3<Lanes<N>>) -> V3<W> {
+    V3 {
+        x: W::from_array(v.x.0),
+        y: W::from_array(v.y.0),
+        z: W::from_array(v.z.0),
     }
 }
 
@@ -234,27 +250,27 @@ pub(crate) fn unit_or_zero<R: Real>(v: V3<R>) -> V3<R> {
 
 /// One material in every lane.
 #[inline(always)]
-pub(crate) fn material_splat<const N: usize>(m: &Material) -> LaneMaterial<Lanes<N>> {
+pub(crate) fn material_splat<R: Real>(m: &Material) -> LaneMaterial<R> {
     LaneMaterial {
         ambient_color: V3::splat(m.ambient_color),
         diffuse_color: V3::splat(m.diffuse_color),
         specular_color: V3::splat(m.specular_color),
         emission: V3::splat(m.emission),
-        ka: Lanes::<N>([m.ka; N]),
-        kd: Lanes::<N>([m.kd; N]),
-        ks: Lanes::<N>([m.ks; N]),
-        shininess: Lanes::<N>([m.shininess; N]),
+        ka: R::splat(m.ka),
+        kd: R::splat(m.kd),
+        ks: R::splat(m.ks),
+        shininess: R::splat(m.shininess),
     }
 }
 
 /// Material `ids[i]` in lane `i`.
 #[inline(always)]
-pub(crate) fn material_gather<const N: usize>(
+pub(crate) fn material_gather<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
     ids: &[u32],
-) -> LaneMaterial<Lanes<N>> {
+) -> LaneMaterial<W> {
     let each = |f: &dyn Fn(&Material) -> f32| {
-        Lanes::<N>(std::array::from_fn(|i| f(&ctx.materials[ids[i] as usize])))
+        W::from_array(std::array::from_fn(|i| f(&ctx.materials[ids[i] as usize])))
     };
     let v3 = |f: &dyn Fn(&Material) -> Vec3| V3 {
         x: each(&|m| f(m).x),

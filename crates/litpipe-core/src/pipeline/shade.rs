@@ -19,7 +19,9 @@ use super::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
-use crate::lanes::{Lanes, Real, V3};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::Avx2x16;
+use crate::lanes::{Lanes, Real, V3, Wide};
 use crate::lighting::illuminate_lanes;
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
@@ -186,12 +188,22 @@ impl<const K: usize> Planes<K> {
     /// The planes in every lane.
     #[inline(always)]
     fn splat<R: Real>(&self) -> LanePlanes<R, K> {
-        LanePlanes {
-            c0: self.c0.map(R::splat),
-            cdx: self.cdx.map(R::splat),
-            cdy: self.cdy.map(R::splat),
-            den: self.den.map(R::splat),
+        // Loops rather than `array::map`, which does not inline into the SIMD functions.
+        let mut t = LanePlanes {
+            c0: [R::splat(0.0); K],
+            cdx: [R::splat(0.0); K],
+            cdy: [R::splat(0.0); K],
+            den: [R::splat(0.0); 3],
+        };
+        for k in 0..K {
+            t.c0[k] = R::splat(self.c0[k]);
+            t.cdx[k] = R::splat(self.cdx[k]);
+            t.cdy[k] = R::splat(self.cdy[k]);
         }
+        for k in 0..3 {
+            t.den[k] = R::splat(self.den[k]);
+        }
+        t
     }
 }
 
@@ -760,7 +772,7 @@ fn shade_tile_gouraud_lanes(
             // Safety: as above.
             unsafe { gouraud_pass_avx2(inputs, rect, &buf.id, gb) }
         }
-        _ => gouraud_pass::<8>(inputs, rect, &buf.id, gb),
+        _ => gouraud_pass::<Lanes<8>, 8>(inputs, rect, &buf.id, gb),
     }
     write_rows(rect, &gb.rgb, target);
 }
@@ -772,8 +784,8 @@ simd_fns! {
         ids: &[u32],
         gb: &mut GBuffer,
     ) {
-        avx2: gouraud_pass::<16>(inputs, rect, ids, gb),
-        avx512: gouraud_pass::<16>(inputs, rect, ids, gb),
+        avx2: gouraud_pass::<Avx2x16, 16>(inputs, rect, ids, gb),
+        avx512: gouraud_pass::<Lanes<16>, 16>(inputs, rect, ids, gb),
     }
 }
 
@@ -782,7 +794,12 @@ simd_fns! {
 /// written straight to their places (a group may write up to `N - 1` entries past its run,
 /// which later pixels overwrite); shorter runs wait in the stage.
 #[inline(always)]
-fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], gb: &mut GBuffer) {
+fn gouraud_pass<W: Wide<N>, const N: usize>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    gb: &mut GBuffer,
+) {
     const { assert!(N <= GROUP, "the tile's bytes are padded for GROUP lanes") };
     let ctx = inputs.ctx;
     let perspective = ctx.settings.interpolation == Interpolation::Perspective;
@@ -790,7 +807,7 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
     // As in `geometry_pass`: a direct-mapped cache of triangles' constants, by id.
     let mut cache = std::mem::take(&mut gb.colors);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
-    let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
+    let lane_offsets = W::from_array(std::array::from_fn(|i| i as f32));
     let packed_background = packed_background(ctx);
     gb.stage.len = 0;
     for (id, at, x, y, run) in Runs::new(rect, ids) {
@@ -804,10 +821,10 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
         });
         let (dx0, dy) = t.planes.offsets(x, y);
         if run >= DIRECT_RUN {
-            let lanes = t.planes.splat::<Lanes<N>>();
+            let lanes = t.planes.splat::<W>();
             for group in (0..run).step_by(N) {
-                let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                let c = lanes.color(dx, Lanes::<N>::splat(dy), perspective);
+                let dx = W::splat(dx0 + group as f32) + lane_offsets;
+                let c = lanes.color(dx, W::splat(dy), perspective);
                 let place = at + group;
                 gb.rgb[place..place + N].copy_from_slice(&encode_lanes(&c, encoding));
             }
@@ -816,18 +833,18 @@ fn gouraud_pass<const N: usize>(inputs: &ShadeInputs, rect: Rect, ids: &[u32], g
                 gb.stage
                     .push(&t.planes, dx0 + j as f32, dy, 0, (at + j) as u16);
                 if gb.stage.len == STAGE {
-                    flush_colors::<N>(gb, perspective, encoding);
+                    flush_colors::<W, N>(gb, perspective, encoding);
                 }
             }
         }
     }
     gb.colors = cache;
-    flush_colors::<N>(gb, perspective, encoding);
+    flush_colors::<W, N>(gb, perspective, encoding);
 }
 
 /// Interpolates and encodes the staged Gouraud pixels into the tile's bytes.
 #[inline(always)]
-fn flush_colors<const N: usize>(
+fn flush_colors<W: Wide<N>, const N: usize>(
     gb: &mut GBuffer,
     perspective: bool,
     encoding: crate::scene::Encoding,
@@ -835,7 +852,7 @@ fn flush_colors<const N: usize>(
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
         let st = &*gb.stage.fields;
-        let (t, dx, dy) = st.planes::<N, 3>(base);
+        let (t, dx, dy) = st.planes::<W, N, 3>(base);
         let c = t.color(dx, dy, perspective);
         let packed = encode_lanes(&c, encoding);
         let pixels = &gb.stage.pixel[base..(base + N).min(len)];
@@ -849,14 +866,19 @@ fn flush_colors<const N: usize>(
 /// `N` unclamped colours encoded and packed as `r | g << 8 | b << 16`: [`super::output::encode`]
 /// per lane, all lanes at once for linear bytes.
 #[inline(always)]
-fn encode_lanes<const N: usize>(c: &V3<Lanes<N>>, encoding: crate::scene::Encoding) -> [u32; N] {
+fn encode_lanes<W: Wide<N>, const N: usize>(
+    c: &V3<W>,
+    encoding: crate::scene::Encoding,
+) -> [u32; N] {
+    let [r, g, b] = [c.x.to_array(), c.y.to_array(), c.z.to_array()];
     match encoding {
         // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
-        crate::scene::Encoding::Linear => super::output::packed_lanes::<N>(&c.x.0, &c.y.0, &c.z.0),
+        crate::scene::Encoding::Linear => super::output::packed_lanes::<N>(&r, &g, &b),
         crate::scene::Encoding::Srgb => {
             let mut packed = [0u32; N];
             for (lane, out) in packed.iter_mut().enumerate() {
-                let [r, g, b] = super::output::encode(c.lane(lane), encoding);
+                let c = Vec3::new(r[lane], g[lane], b[lane]);
+                let [r, g, b] = super::output::encode(c, encoding);
                 *out = u32::from_le_bytes([r, g, b, 0]);
             }
             packed
@@ -883,7 +905,7 @@ fn geometry_dispatch(
             // Safety: as above.
             unsafe { geometry_pass_avx2(inputs, rect, ids, gb) }
         }
-        _ => geometry_pass::<8>(inputs, rect, ids, gb),
+        _ => geometry_pass::<Lanes<8>, 8>(inputs, rect, ids, gb),
     }
 }
 
@@ -894,8 +916,8 @@ simd_fns! {
         ids: &[u32],
         gb: &mut GBuffer,
     ) -> usize {
-        avx2: geometry_pass::<16>(inputs, rect, ids, gb),
-        avx512: geometry_pass::<16>(inputs, rect, ids, gb),
+        avx2: geometry_pass::<Avx2x16, 16>(inputs, rect, ids, gb),
+        avx512: geometry_pass::<Lanes<16>, 16>(inputs, rect, ids, gb),
     }
 }
 
@@ -909,7 +931,7 @@ const DIRECT_RUN: usize = 4;
 /// in the tile into the G-buffer. A group writes up to `N - 1` lanes past its last pixel, which
 /// later pixels overwrite (the G-buffer has room for them).
 #[inline(always)]
-fn geometry_pass<const N: usize>(
+fn geometry_pass<W: Wide<N>, const N: usize>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
@@ -923,7 +945,7 @@ fn geometry_pass<const N: usize>(
     // G-buffer is written.
     let mut cache = std::mem::take(&mut gb.cache);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
-    let lane_offsets = Lanes::<N>(std::array::from_fn(|i| i as f32));
+    let lane_offsets = W::from_array(std::array::from_fn(|i| i as f32));
     let packed_background = packed_background(inputs.ctx);
     gb.stage.len = 0;
     for (id, at, x, y, run) in Runs::new(rect, ids) {
@@ -941,15 +963,15 @@ fn geometry_pass<const N: usize>(
         });
         let (dx0, dy) = g.planes.offsets(x, y);
         if run >= DIRECT_RUN {
-            let t = g.planes.splat::<Lanes<N>>();
+            let t = g.planes.splat::<W>();
             for group in (0..run).step_by(N) {
-                let dx = Lanes::<N>::splat(dx0 + group as f32) + lane_offsets;
-                let (p, n) = t.position_normal(dx, Lanes::<N>::splat(dy), perspective);
+                let dx = W::splat(dx0 + group as f32) + lane_offsets;
+                let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
                 if run - group >= N {
                     // A whole group of one triangle: lit here, without the trip through the
                     // G-buffer (the same operations per lane as `light_groups`).
-                    let m = material_splat(&inputs.ctx.materials[material as usize]);
-                    let packed = light_packed(inputs.ctx, p, n, &m);
+                    let m = material_splat::<W>(&inputs.ctx.materials[material as usize]);
+                    let packed = light_packed::<W, N>(inputs.ctx, p, n, &m);
                     gb.rgb[at + group..at + group + N].copy_from_slice(&packed);
                     continue;
                 }
@@ -966,23 +988,27 @@ fn geometry_pass<const N: usize>(
                 gb.stage
                     .push(&g.planes, dx0 + j as f32, dy, material, (at + j) as u16);
                 if gb.stage.len == STAGE {
-                    count = flush_stage::<N>(gb, count, perspective);
+                    count = flush_stage::<W, N>(gb, count, perspective);
                 }
             }
         }
     }
     gb.cache = cache;
-    flush_stage::<N>(gb, count, perspective)
+    flush_stage::<W, N>(gb, count, perspective)
 }
 
 /// Interpolates the staged pixels into the G-buffer from entry `count` on; returns the new
 /// count.
 #[inline(always)]
-fn flush_stage<const N: usize>(gb: &mut GBuffer, mut count: usize, perspective: bool) -> usize {
+fn flush_stage<W: Wide<N>, const N: usize>(
+    gb: &mut GBuffer,
+    mut count: usize,
+    perspective: bool,
+) -> usize {
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
         let st = &*gb.stage.fields;
-        let (t, dx, dy) = st.planes::<N, 6>(base);
+        let (t, dx, dy) = st.planes::<W, N, 6>(base);
         let (p, n) = t.position_normal(dx, dy, perspective);
         let pixels: [u16; N] = gb.stage.pixel[base..base + N].try_into().expect("N lanes");
         let materials: [u32; N] = gb.stage.material[base..base + N]
@@ -1008,7 +1034,7 @@ fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: 
             // Safety: as above.
             unsafe { light_groups_avx2(gb, count, ctx) }
         }
-        _ => light_groups::<8>(gb, count, ctx),
+        _ => light_groups::<Lanes<8>, 8>(gb, count, ctx),
     }
 }
 
@@ -1018,15 +1044,15 @@ simd_fns! {
         count: usize,
         ctx: &FrameContext,
     ) {
-        avx2: light_groups::<16>(gb, count, ctx),
-        avx512: light_groups::<16>(gb, count, ctx),
+        avx2: light_groups::<Avx2x16, 16>(gb, count, ctx),
+        avx512: light_groups::<Lanes<16>, 16>(gb, count, ctx),
     }
 }
 
 /// Pass 2 of [`shade_tile_lanes`], `N` pixels at a time; inlined into each SIMD level's
 /// function. The G-buffer is padded to a multiple of [`GROUP`] pixels.
 #[inline(always)]
-fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
     // The entries as groups of `N`, checked once here rather than at every group.
     let padded = count.next_multiple_of(N);
     let (px, py, pz) = (
@@ -1046,22 +1072,22 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
         .expect("a tile");
     for g in 0..px.len() {
         let p = V3 {
-            x: Lanes(px[g]),
-            y: Lanes(py[g]),
-            z: Lanes(pz[g]),
+            x: W::from_array(px[g]),
+            y: W::from_array(py[g]),
+            z: W::from_array(pz[g]),
         };
         let n = V3 {
-            x: Lanes(nx[g]),
-            y: Lanes(ny[g]),
-            z: Lanes(nz[g]),
+            x: W::from_array(nx[g]),
+            y: W::from_array(ny[g]),
+            z: W::from_array(nz[g]),
         };
         let mats = &materials[g];
         let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
-            material_splat(&ctx.materials[mats[0] as usize])
+            material_splat::<W>(&ctx.materials[mats[0] as usize])
         } else {
-            material_gather(ctx, mats)
+            material_gather::<W, N>(ctx, mats)
         };
-        for (&pixel, packed) in pixels[g].iter().zip(light_packed(ctx, p, n, &m)) {
+        for (&pixel, packed) in pixels[g].iter().zip(light_packed::<W, N>(ctx, p, n, &m)) {
             // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
             debug_assert!(u32::from(pixel) < TILE * TILE);
             rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
@@ -1071,11 +1097,11 @@ fn light_groups<const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameConte
 
 /// The equation at `N` points, encoded and packed as [`encode_lanes`] packs them.
 #[inline(always)]
-fn light_packed<const N: usize>(
+fn light_packed<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
-    p: V3<Lanes<N>>,
-    n: V3<Lanes<N>>,
-    m: &crate::lighting::LaneMaterial<Lanes<N>>,
+    p: V3<W>,
+    n: V3<W>,
+    m: &crate::lighting::LaneMaterial<W>,
 ) -> [u32; N] {
     let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
     encode_lanes(&c, ctx.settings.encoding)
@@ -1156,15 +1182,15 @@ impl StageFields {
     /// The planes of `K` attributes and `dx, dy` of pixels `at..at + N`, as [`Stage::push`]
     /// stored them.
     #[inline(always)]
-    fn planes<const N: usize, const K: usize>(
+    fn planes<W: Wide<N>, const N: usize, const K: usize>(
         &self,
         at: usize,
-    ) -> (LanePlanes<Lanes<N>, K>, Lanes<N>, Lanes<N>) {
+    ) -> (LanePlanes<W, K>, W, W) {
         let mut t = LanePlanes {
-            c0: [Lanes::splat(0.0); K],
-            cdx: [Lanes::splat(0.0); K],
-            cdy: [Lanes::splat(0.0); K],
-            den: [Lanes::splat(0.0); 3],
+            c0: [W::splat(0.0); K],
+            cdx: [W::splat(0.0); K],
+            cdy: [W::splat(0.0); K],
+            den: [W::splat(0.0); 3],
         };
         for k in 0..K {
             t.c0[k] = self.lanes(k, at);
@@ -1178,8 +1204,8 @@ impl StageFields {
     }
 
     #[inline(always)]
-    fn lanes<const N: usize>(&self, field: usize, at: usize) -> Lanes<N> {
-        Lanes(self.0[field][at..at + N].try_into().expect("N lanes"))
+    fn lanes<W: Wide<N>, const N: usize>(&self, field: usize, at: usize) -> W {
+        W::from_array(self.0[field][at..at + N].try_into().expect("N lanes"))
     }
 }
 
@@ -1250,21 +1276,21 @@ impl GBuffer {
 
     /// Stores `N` pixels with their own materials and places from entry `i` on.
     #[inline(always)]
-    fn put_lanes<const N: usize>(
+    fn put_lanes<W: Wide<N>, const N: usize>(
         &mut self,
         i: usize,
-        p: &V3<Lanes<N>>,
-        n: &V3<Lanes<N>>,
+        p: &V3<W>,
+        n: &V3<W>,
         materials: &[u32; N],
         pixels: &[u16; N],
     ) {
         let lanes = i..i + N;
-        self.px[lanes.clone()].copy_from_slice(&p.x.0);
-        self.py[lanes.clone()].copy_from_slice(&p.y.0);
-        self.pz[lanes.clone()].copy_from_slice(&p.z.0);
-        self.nx[lanes.clone()].copy_from_slice(&n.x.0);
-        self.ny[lanes.clone()].copy_from_slice(&n.y.0);
-        self.nz[lanes.clone()].copy_from_slice(&n.z.0);
+        self.px[lanes.clone()].copy_from_slice(&p.x.to_array());
+        self.py[lanes.clone()].copy_from_slice(&p.y.to_array());
+        self.pz[lanes.clone()].copy_from_slice(&p.z.to_array());
+        self.nx[lanes.clone()].copy_from_slice(&n.x.to_array());
+        self.ny[lanes.clone()].copy_from_slice(&n.y.to_array());
+        self.nz[lanes.clone()].copy_from_slice(&n.z.to_array());
         self.material[lanes.clone()].copy_from_slice(materials);
         self.pixel[lanes].copy_from_slice(pixels);
     }
