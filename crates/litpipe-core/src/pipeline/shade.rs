@@ -603,19 +603,47 @@ struct Runs<'a> {
     ids: &'a [u32],
     width: usize,
     y: i32,
-    k: usize,
+    /// The current row's run starts not yet returned, one bit per pixel.
+    starts: u64,
+    /// Where the current row starts in `ids`.
+    row: usize,
 }
 
 impl<'a> Runs<'a> {
     #[inline(always)]
     fn new(rect: Rect, ids: &'a [u32]) -> Self {
-        Runs {
+        let width = (rect[2] - rect[0] + 1) as usize;
+        debug_assert!(width <= TILE as usize);
+        let mut runs = Runs {
             rect,
             ids,
-            width: (rect[2] - rect[0] + 1) as usize,
+            width,
             y: rect[1],
-            k: 0,
+            starts: 0,
+            row: 0,
+        };
+        runs.starts = runs.row_starts();
+        runs
+    }
+
+    /// The run starts of row `self.y`: pixel 0 and every pixel whose id differs from its left
+    /// neighbour's, within the row's width. Found for the whole row at once, so that finding
+    /// each run is a count of trailing zeros rather than a scan that mispredicts its end.
+    #[inline(always)]
+    fn row_starts(&mut self) -> u64 {
+        const T: usize = TILE as usize;
+        self.row = (self.y - self.rect[1]) as usize * T;
+        let row: &[u32; T] = self.ids[self.row..self.row + T].try_into().expect("a row");
+        let mut differs = 1u64;
+        for k in 1..T {
+            differs |= u64::from(row[k] != row[k - 1]) << k;
         }
+        let inside = if self.width == T {
+            u64::MAX
+        } else {
+            (1u64 << self.width) - 1
+        };
+        differs & inside
     }
 }
 
@@ -624,26 +652,22 @@ impl Iterator for Runs<'_> {
 
     #[inline(always)]
     fn next(&mut self) -> Option<Self::Item> {
-        if self.k == self.width {
-            self.k = 0;
+        if self.starts == 0 {
             self.y += 1;
+            if self.y > self.rect[3] {
+                return None;
+            }
+            self.starts = self.row_starts();
         }
-        if self.y > self.rect[3] {
-            return None;
-        }
-        let start = ((self.y - self.rect[1]) as u32 * TILE) as usize;
-        let row = &self.ids[start + self.k..start + self.width];
-        let id = row[0];
-        let run = run_length(row, id);
-        let item = (
-            id,
-            start + self.k,
-            self.rect[0] + self.k as i32,
-            self.y,
-            run,
-        );
-        self.k += run;
-        Some(item)
+        let k = self.starts.trailing_zeros() as usize;
+        self.starts &= self.starts - 1;
+        let end = if self.starts == 0 {
+            self.width
+        } else {
+            self.starts.trailing_zeros() as usize
+        };
+        let at = self.row + k;
+        Some((self.ids[at], at, self.rect[0] + k as i32, self.y, end - k))
     }
 }
 
@@ -1314,6 +1338,39 @@ impl GBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_cover_every_pixel_of_the_rect_once_in_maximal_runs() {
+        let mut rng = crate::test_rng::Rng(7);
+        let t = TILE as usize;
+        for case in 0..200 {
+            // Tiles cut by the image's edge too, and ids with long and short runs.
+            let (w, h) = (1 + case % t, 1 + (case * 7) % t);
+            let rect = [128, 64, 128 + w as i32 - 1, 64 + h as i32 - 1];
+            let kinds = 1 + case % 5;
+            let ids: Vec<u32> = (0..t * t + 16)
+                .map(|_| match rng.below(kinds as u64 + 1) {
+                    0 => NO_TRIANGLE,
+                    k => k as u32,
+                })
+                .collect();
+            let mut want = Vec::new();
+            for y in 0..h {
+                let mut k = 0;
+                while k < w {
+                    let id = ids[y * t + k];
+                    let run = ids[y * t + k..y * t + w]
+                        .iter()
+                        .take_while(|&&i| i == id)
+                        .count();
+                    want.push((id, y * t + k, rect[0] + k as i32, rect[1] + y as i32, run));
+                    k += run;
+                }
+            }
+            let got: Vec<_> = Runs::new(rect, &ids).collect();
+            assert_eq!(got, want, "{w} x {h}");
+        }
+    }
 
     #[test]
     fn run_length_counts_the_leading_equal_ids() {
