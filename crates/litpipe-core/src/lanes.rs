@@ -101,6 +101,13 @@ pub trait Wide<const N: usize>: Real {
     fn from_array(a: [f32; N]) -> Self;
     /// The lanes in order.
     fn to_array(self) -> [f32; N];
+    /// Linear bytes of colours `(r, g, b)` packed as `r | g << 8 | b << 16` per lane: each
+    /// channel `round(255 clamp(v, 0, 1))` with NaN as 0, exactly as
+    /// `pipeline::output::packed_lanes` computes it.
+    #[inline(always)]
+    fn pack_linear(r: Self, g: Self, b: Self) -> [u32; N] {
+        crate::pipeline::output::packed_lanes(&r.to_array(), &g.to_array(), &b.to_array())
+    }
 }
 
 impl<const N: usize> Wide<N> for Lanes<N> {

@@ -201,6 +201,20 @@ pub trait ToLanes {
     fn pow_lanes(self, e: Self) -> Self;
 }
 
+/// `byte(unit(v))` per lane (`pipeline::output`): `maxps(v, 0)` is 0 where `v` is NaN, as
+/// `unit` gives; then the clamp to 1, the scale, the half and the truncation.
+#[inline(always)]
+fn byte(v: __m256) -> __m256i {
+    // Safety: as in `each!`.
+    unsafe {
+        let v = _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
+        _mm256_cvttps_epi32(_mm256_add_ps(
+            _mm256_mul_ps(v, _mm256_set1_ps(255.0)),
+            _mm256_set1_ps(0.5),
+        ))
+    }
+}
+
 macro_rules! wide {
     ($r:literal, $n:literal) => {
         impl Wide<$n> for Avx2<$r> {
@@ -221,6 +235,23 @@ macro_rules! wide {
                     unsafe { _mm256_storeu_ps(a.as_mut_ptr().add(8 * i), *r) };
                 }
                 a
+            }
+
+            #[inline(always)]
+            fn pack_linear(r: Self, g: Self, b: Self) -> [u32; $n] {
+                let mut packed = [0u32; $n];
+                for i in 0..$r {
+                    // Safety: as in `each!`; the pointer addresses 8 of `packed`'s entries.
+                    unsafe {
+                        let (r, g, b) = (byte(r.0[i]), byte(g.0[i]), byte(b.0[i]));
+                        let rgb = _mm256_or_si256(
+                            r,
+                            _mm256_or_si256(_mm256_slli_epi32::<8>(g), _mm256_slli_epi32::<16>(b)),
+                        );
+                        _mm256_storeu_si256(packed.as_mut_ptr().add(8 * i).cast(), rgb);
+                    }
+                }
+                packed
             }
         }
 
@@ -298,6 +329,11 @@ mod tests {
                 "all_finite",
                 bool_lanes(x.all_finite()),
                 bool_lanes(u.all_finite()),
+            ),
+            (
+                "pack_linear",
+                Avx2x16::pack_linear(x, y, x * y).map(f32::from_bits),
+                Lanes::pack_linear(u, v, u * v).map(f32::from_bits),
             ),
             (
                 "pow, mixed exponents",

@@ -894,11 +894,11 @@ fn encode_lanes<W: Wide<N>, const N: usize>(
     c: &V3<W>,
     encoding: crate::scene::Encoding,
 ) -> [u32; N] {
-    let [r, g, b] = [c.x.to_array(), c.y.to_array(), c.z.to_array()];
     match encoding {
         // Linear bytes for all lanes at once: the same clamp and rounding as `encode`.
-        crate::scene::Encoding::Linear => super::output::packed_lanes::<N>(&r, &g, &b),
+        crate::scene::Encoding::Linear => W::pack_linear(c.x, c.y, c.z),
         crate::scene::Encoding::Srgb => {
+            let [r, g, b] = [c.x.to_array(), c.y.to_array(), c.z.to_array()];
             let mut packed = [0u32; N];
             for (lane, out) in packed.iter_mut().enumerate() {
                 let c = Vec3::new(r[lane], g[lane], b[lane]);
