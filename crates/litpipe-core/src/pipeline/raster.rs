@@ -68,7 +68,7 @@ pub(crate) fn raster_tile(
             // Safety: as above.
             unsafe { raster_tile_avx2(chunks, tile, rect, buf, count_coverage) }
         }
-        _ => raster_tile_with(chunks, tile, rect, buf, count_coverage),
+        _ => raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage),
     }
 }
 
@@ -80,13 +80,15 @@ simd_fns! {
         buf: &mut TileBuffers,
         count_coverage: bool,
     ) {
-        avx2: raster_tile_with(chunks, tile, rect, buf, count_coverage),
-        avx512: raster_tile_with(chunks, tile, rect, buf, count_coverage),
+        avx2: raster_tile_with::<true>(chunks, tile, rect, buf, count_coverage),
+        avx512: raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage),
     }
 }
 
+/// The rasterizer; `AVX2` (only inside the AVX2 function) writes the depth windows with
+/// explicit AVX2 code ([`avx2_window`]).
 #[inline(always)]
-fn raster_tile_with(
+fn raster_tile_with<const AVX2: bool>(
     chunks: &[Chunk],
     tile: usize,
     rect: Rect,
@@ -193,6 +195,26 @@ fn raster_tile_with(
                 // each pixel against the edges, and whole ones of `WINDOW` for a wide row.
                 // Pixels past the row keep their values: the test is masked by `k < end`.
                 let end = end as i32;
+                #[cfg(target_arch = "x86_64")]
+                if AVX2 {
+                    let at = start + first;
+                    if n <= SPAN_MIN {
+                        // Safety: `AVX2` is only set in the AVX2 function; the buffers have
+                        // WINDOW entries of padding past the tile for the window.
+                        unsafe {
+                            avx2_window::<true>(buf, at, first, 1, end, z_row, dzdx, q, a, id)
+                        };
+                    } else {
+                        let windows = (end as usize - first).div_ceil(8);
+                        // Safety: as above; the windows end within the row's padded span.
+                        unsafe {
+                            avx2_window::<false>(
+                                buf, at, first, windows, end, z_row, dzdx, q, a, id,
+                            )
+                        };
+                    }
+                    continue;
+                }
                 if n <= SPAN_MIN {
                     // At most SPAN_MIN pixels: one window of that many.
                     let range = start + first..start + first + SPAN_MIN;
@@ -220,6 +242,75 @@ fn raster_tile_with(
                     }
                 }
             }
+        }
+    }
+}
+
+/// The depth test of [`raster_tile_with`] for `windows` windows of eight pixels from tile
+/// index `at` (row pixels `first..`), written with AVX2 intrinsics: each pixel tested against
+/// `k < end` and, with `EDGES`, the edges; the closer ones keep `z` and `id`. The same
+/// operations per pixel as the portable loops (no fused multiply-add), stored whole with a
+/// blend rather than the masked stores (`vmaskmovps`) LLVM makes of the portable loops, which
+/// AMD's Zen cores execute many times slower.
+///
+/// # Safety
+/// The CPU must have AVX2, and `at + 8 windows` must lie within the tile buffers.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn avx2_window<const EDGES: bool>(
+    buf: &mut TileBuffers,
+    at: usize,
+    first: usize,
+    windows: usize,
+    end: i32,
+    z_row: f32,
+    dzdx: f32,
+    q: [i32; 3],
+    a: [i32; 3],
+    id: u32,
+) {
+    use std::arch::x86_64::*;
+    debug_assert!(at + 8 * windows <= buf.depth.len() && at + 8 * windows <= buf.id.len());
+    // Safety: guaranteed by the caller.
+    unsafe {
+        let depth = buf.depth.as_mut_ptr().add(at);
+        let ids = buf.id.as_mut_ptr().add(at).cast::<__m256i>();
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let new_id = _mm256_set1_epi32(id as i32);
+        for w in 0..windows {
+            let k = _mm256_add_epi32(_mm256_set1_epi32((first + 8 * w) as i32), lane);
+            // Through i32, as the portable loop converts.
+            let z = _mm256_add_ps(
+                _mm256_set1_ps(z_row),
+                _mm256_mul_ps(_mm256_cvtepi32_ps(k), _mm256_set1_ps(dzdx)),
+            );
+            let old = _mm256_loadu_ps(depth.add(8 * w));
+            let mut closer = _mm256_and_si256(
+                _mm256_cmpgt_epi32(_mm256_set1_epi32(end), k),
+                _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LT_OQ>(z, old)),
+            );
+            if EDGES {
+                // `inside`: q_i + a_i k (wrapping) >= 0 for all three edges.
+                let e = |j: usize| {
+                    _mm256_add_epi32(
+                        _mm256_set1_epi32(q[j]),
+                        _mm256_mullo_epi32(_mm256_set1_epi32(a[j]), k),
+                    )
+                };
+                let any_negative = _mm256_or_si256(e(0), _mm256_or_si256(e(1), e(2)));
+                closer = _mm256_and_si256(
+                    closer,
+                    _mm256_cmpgt_epi32(any_negative, _mm256_set1_epi32(-1)),
+                );
+            }
+            // Blended as bytes: LLVM turns a blend of lanes with the values just loaded from
+            // the same place back into a masked store; it has none for bytes.
+            let blended =
+                _mm256_blendv_epi8(_mm256_castps_si256(old), _mm256_castps_si256(z), closer);
+            _mm256_storeu_ps(depth.add(8 * w), _mm256_castsi256_ps(blended));
+            let old_ids = _mm256_loadu_si256(ids.add(w));
+            _mm256_storeu_si256(ids.add(w), _mm256_blendv_epi8(old_ids, new_id, closer));
         }
     }
 }

@@ -929,6 +929,70 @@ mod tests {
     }
 
     #[test]
+    fn every_simd_level_rasterizes_as_the_scalar_one() {
+        use super::super::SimdLevel;
+        use super::super::raster::{TileBuffers, raster_tile};
+        // Overlapping triangles from sub-pixel to wider than a tile, so that every kind of row
+        // (narrow rows tested per pixel, wide rows' spans) and tile edge is met, with depths
+        // from a few values so that ties are common (the earlier triangle keeps the pixel).
+        let viewport = Viewport::new(2 * TILE, 2 * TILE);
+        let mut rng = crate::test_rng::Rng(2026);
+        let mut random = move |n: i32| rng.below(n as u64) as i32;
+        let mut chunk = Chunk::default();
+        while chunk.tris.len() < 3000 {
+            let size = [300, 2000, 4000, 9000, 40000][chunk.tris.len() % 5];
+            let span = 2 * TILE as i32 * 256;
+            let (cx, cy) = (random(span + 4096) - 2048, random(span + 4096) - 2048);
+            let mut v = |_: ()| ScreenVertex {
+                xy: [cx + random(size) - size / 2, cy + random(size) - size / 2],
+                z: random(8) as f32 / 8.0,
+                inv_w: 1.0,
+            };
+            let [a, b, c] = [v(()), v(()), v(())];
+            if let Some(t) = setup_triangle([&a, &b, &c], &viewport, false, Cull::None, (0, [0; 3]))
+            {
+                chunk.tris.push(t);
+            }
+        }
+        let n = chunk.tris.len() as u32;
+        chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
+        chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
+        let raster = |level: SimdLevel| {
+            let mut tiles = Vec::new();
+            for tile in 0..4 {
+                let (x, y) = (
+                    (tile % 2) as i32 * TILE as i32,
+                    (tile / 2) as i32 * TILE as i32,
+                );
+                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
+                let mut buf = TileBuffers::new();
+                raster_tile(
+                    level,
+                    std::slice::from_ref(&chunk),
+                    tile,
+                    rect,
+                    &mut buf,
+                    true,
+                );
+                tiles.push((buf.depth, buf.id, buf.coverage));
+            }
+            tiles
+        };
+        let scalar = raster(SimdLevel::Scalar);
+        let covered: usize = scalar
+            .iter()
+            .map(|t| t.1.iter().filter(|&&id| id != u32::MAX).count())
+            .sum();
+        assert!(covered > 15000, "{covered} pixels covered");
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            assert!(
+                raster(level) == scalar,
+                "{level:?} differs from the scalar rasterizer"
+            );
+        }
+    }
+
+    #[test]
     fn bounding_box_shifts_match_floor_and_ceiling_division() {
         for v in -1000i32..1000 {
             let f = (v - HALF as i32 + ONE as i32 - 1) >> SUBPIXEL_BITS;
