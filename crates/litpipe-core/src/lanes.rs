@@ -197,7 +197,9 @@ impl<const N: usize> Real for Lanes<N> {
         }
         // Lanes of different materials: each lane as `pow` computes it. Squaring for every
         // lane's bits with a factor of exactly 1 where a lane's bit is clear gives each lane
-        // the products of its own exponent, so the results equal the scalar ones.
+        // the products of its own exponent, so the results equal the scalar ones. A lane
+        // whose bits are done (or that takes the other way) squares 1 from then on, so that
+        // no product is subnormal here either.
         let mut whole = [0u32; N];
         let mut floor = [0.0f32; N];
         let mut is_whole = [false; N];
@@ -206,7 +208,9 @@ impl<const N: usize> Real for Lanes<N> {
                 (whole[i], floor[i], is_whole[i]) = (n, squaring_floor(n), true);
             }
         }
-        let mut base = lanes!(|i| if self.0[i] >= floor[i] {
+        let mut base = lanes!(|i| if !is_whole[i] {
+            1.0
+        } else if self.0[i] >= floor[i] {
             self.0[i]
         } else {
             0.0
@@ -220,7 +224,11 @@ impl<const N: usize> Real for Lanes<N> {
                 } else {
                     1.0
                 });
-            base = base * base;
+            base = lanes!(|i| if whole[i] >> bit > 1 {
+                base.0[i] * base.0[i]
+            } else {
+                1.0
+            });
         }
         let general = lanes!(|i| pow_exp_log(self.0[i], e.0[i]));
         lanes!(|i| if is_whole[i] { r.0[i] } else { general.0[i] })
@@ -386,9 +394,10 @@ impl<const N: usize> V3<Lanes<N>> {
 /// no table), so that eight or sixteen lanes compile to straight vector code:
 ///
 /// - for a whole exponent up to [`MAX_SQUARED`] (shininess is usually one), by repeated
-///   squaring: a handful of multiplications, relative error below 3e-6;
-///   bases so small that a product could be subnormal (`x^e` below about `2^-120`) give 0, as
-///   subnormal arithmetic is slow on many CPUs;
+///   squaring: a handful of multiplications, relative error at most `(n - 1) 2^-24` (one
+///   rounding per multiplication, doubled by each later squaring: 3.8e-6 at 64, 1.8e-6 at
+///   32); bases whose power would be below `2^-60` or so give 0, so that no product is
+///   subnormal (subnormal arithmetic is slow on many CPUs);
 /// - otherwise as `2^(e log2 x)`, with polynomial `log2` and `exp2`, relative error below 2e-6
 ///   for the exponents materials use; `x^e` underflows to 0 below `2^-126`.
 ///
@@ -411,10 +420,10 @@ fn whole_exponent(e: f32) -> Option<u32> {
     (e >= 0.0 && e <= MAX_SQUARED as f32 && e == e.trunc()).then_some(e as u32)
 }
 
-/// The smallest base [`pow_whole`] takes for exponent `n`, `2^-floor(120 / n)`: below it `x^n`
-/// is below `2^-120` or so and the products could reach subnormal numbers, whose arithmetic is
-/// slow on many CPUs. Bases below it give 0, where the true power is invisible anyway (below
-/// `2^-60` for any `n` up to [`MAX_SQUARED`]). A power of two from the exponent bits alone:
+/// The smallest base [`pow_whole`] takes for exponent `n`, `2^-floor(120 / n)`: at or above
+/// it every product of the squaring is at least `2^-120`, never subnormal (subnormal
+/// arithmetic is slow on many CPUs). Bases below it give 0, where the true power is below
+/// `2^-60` for any `n` up to [`MAX_SQUARED`], invisible. A power of two from a small table:
 /// cheap, and the same for every SIMD level.
 #[inline(always)]
 fn squaring_floor(n: u32) -> f32 {
@@ -533,19 +542,28 @@ mod tests {
 
     #[test]
     fn whole_exponents_are_squared_accurately() {
-        // Every whole exponent `pow` squares, over the bases that matter for a highlight.
+        // Every whole exponent `pow` squares, over a fine grid of the bases that matter for a
+        // highlight, against the bound of one rounding per multiplication, doubled by each
+        // later squaring: `(n - 1) 2^-24`, relative, wherever the power is not flushed.
         let mut worst = 0.0f64;
         for n in 0..=MAX_SQUARED {
-            for i in 0..=4000 {
-                let x = i as f32 / 4000.0;
+            let bound = (n.max(1) - 1) as f64 * 2f64.powi(-24) + 1e-12;
+            for i in 0..=100_000 {
+                let x = i as f32 / 100_000.0;
                 let want = (x as f64).powi(n as i32);
                 let got = pow(x, n as f32) as f64;
-                // Relative where the value is visible; flushed bases give below 2^-60.
-                let err = (got - want).abs() / want.max(1e-3);
-                worst = worst.max(err);
                 if got == 0.0 && x > 0.0 {
+                    // Flushed: only where the power is invisible.
                     assert!(want < 2f64.powi(-60), "{x}^{n} = {want} flushed to 0");
+                    continue;
                 }
+                let err = if want == 0.0 {
+                    got
+                } else {
+                    (got - want).abs() / want
+                };
+                assert!(err <= bound, "{x}^{n}: relative error {err} above {bound}");
+                worst = worst.max(err);
                 // And nothing subnormal on the way: the result is 0 or normal.
                 assert!(
                     got == 0.0 || got >= f32::MIN_POSITIVE as f64,
@@ -553,9 +571,12 @@ mod tests {
                 );
             }
         }
-        // At most a half-ulp per multiplication: 2.0e-6 here for exponents up to 64, against
-        // the exponential path's 1.2e-6. A squaring short (x^(n-1)) is off by far more.
-        assert!(worst < 3e-6, "worst relative error {worst}");
+        // 3.1e-6 at n = 64 on this grid, against the exponential path's 1.2e-6: a squaring
+        // short (x^(n-1)) is off by far more.
+        assert!(
+            worst > 1e-6 && worst < 3.8e-6,
+            "worst relative error {worst}"
+        );
         assert_eq!(pow(0.5, 3.0), 0.125);
         assert_eq!(pow(3.0, 4.0), 81.0);
         assert_eq!(pow(0.7, 1.0), 0.7);

@@ -690,3 +690,54 @@ fn asking_for_more_outputs_changes_no_colour() {
         }
     }
 }
+
+#[test]
+fn phong_shades_a_distant_giant_as_a_near_sphere() {
+    // The same view at two scales: a unit sphere 3 units in front of the eye, and one 1e9
+    // times larger and farther. A light at infinity and a local viewer are scale-free, so the
+    // images agree to rounding; interpolation must not lose the normal as 1 / w shrinks.
+    // (Beyond a scale of about 1e12 the normal matrix's f32 inverse overflows, at any
+    // distance; beyond about 1e19 so do eye-space positions' |p|^2 in the equation.)
+    let view = |scale: f32| {
+        let mut sphere = object(smooth_sphere(1.0, 24, 12), shiny());
+        sphere.transform.scale = Vec3::splat(scale);
+        sphere.transform.translate = Vec3::new(0.0, 0.0, -3.0 * scale);
+        let s = scene(
+            settings(96, 96, Shading::Phong),
+            perspective_camera(
+                Vec3::ZERO,
+                Vec3::new(0.0, 0.0, -1.0),
+                40.0,
+                0.5 * scale,
+                10.0 * scale,
+            ),
+            vec![sphere],
+            vec![Light {
+                kind: LightKind::Directional {
+                    direction: Vec3::new(-0.3, -0.5, -1.0),
+                },
+                diffuse: Vec3::ONE,
+                specular: Vec3::ONE,
+            }],
+            Vec3::splat(0.2),
+        );
+        let f = common::render(
+            &s,
+            2,
+            Outputs {
+                linear: true,
+                ..Outputs::default()
+            },
+        );
+        f.linear.unwrap()
+    };
+    let (near, far) = (view(1.0), view(1e9));
+    let lit = near.iter().filter(|&&v| v > 0.05).count();
+    assert!(lit > 3000, "{lit} lit channel values");
+    let worst = near
+        .iter()
+        .zip(&far)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "largest difference {worst}");
+}

@@ -192,8 +192,9 @@ fn raster_tile_with<const AVX2: bool>(
                 // Whole windows, so that the loops below run only their vector bodies (a loop
                 // over the row's own length leaves its last pixels, or all of a short row's,
                 // to scalar code): one of `SPAN_MIN` pixels for a narrow row, which also tests
-                // each pixel against the edges, and whole ones of `WINDOW` for a wide row.
-                // Pixels past the row keep their values: the test is masked by `k < end`.
+                // each pixel against the edges, and whole ones of `WINDOW` for a wide row
+                // (the AVX2 level: windows of 8, `avx2_window`). Pixels past the row keep
+                // their values: the test is masked by `k < end`.
                 let end = end as i32;
                 #[cfg(target_arch = "x86_64")]
                 if AVX2 {

@@ -974,7 +974,9 @@ mod tests {
                     &mut buf,
                     true,
                 );
-                tiles.push((buf.depth, buf.id, buf.coverage));
+                // Depth as bits: equal values of different bits would not do.
+                let depth: Vec<u32> = buf.depth.iter().map(|d| d.to_bits()).collect();
+                tiles.push((depth, buf.id, buf.coverage));
             }
             tiles
         };

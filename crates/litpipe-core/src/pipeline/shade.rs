@@ -237,7 +237,9 @@ impl<R: Real, const K: usize> LanePlanes<R, K> {
 
 impl<R: Real> LanePlanes<R, 6> {
     /// Phong: the eye-space position and unit shading normal. The normal's numerator is
-    /// normalised as it is: the denominator, positive, only scales it.
+    /// normalised as it is: the denominator, positive, only scales it. (The numerator shrinks
+    /// as `1 / w`, but its squares stay normal numbers for `w` below about `1e19`, where the
+    /// equation's own `|p|^2` would overflow first.)
     #[inline(always)]
     fn position_normal(&self, dx: R, dy: R, perspective: bool) -> (V3<R>, V3<R>) {
         let ([px, py, pz, nx, ny, nz], inv) = self.at(dx, dy, perspective);
