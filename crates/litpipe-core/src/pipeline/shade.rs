@@ -106,6 +106,7 @@ pub(crate) struct WeightPlanes {
 }
 
 impl WeightPlanes {
+    #[inline(always)]
     pub(crate) fn new(tri: &TriSetup, interpolation: Interpolation) -> Self {
         let [x0, y0, ..] = tri.bbox();
         let origin = [x0, y0];
@@ -150,6 +151,7 @@ pub(crate) struct Planes<const K: usize> {
 
 impl<const K: usize> Planes<K> {
     /// The planes of `values`, the attributes at the set-up triangle's three corners.
+    #[inline(always)]
     fn new(tri: &TriSetup, interpolation: Interpolation, values: [[f32; K]; 3]) -> Self {
         let w = WeightPlanes::new(tri, interpolation);
         // The weight planes over `w` at each corner (the weights themselves in screen space),
@@ -275,6 +277,7 @@ pub(crate) struct TriGeometry {
 }
 
 impl TriGeometry {
+    #[inline(always)]
     pub(crate) fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         let ctx = inputs.ctx;
         let corners = Corners::of(chunk, tri);
@@ -361,6 +364,7 @@ struct TriColors {
 }
 
 impl TriColors {
+    #[inline(always)]
     fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         let c = Corners::of(chunk, tri).values(gouraud_colors(inputs, tri));
         TriColors {
