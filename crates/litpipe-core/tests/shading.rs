@@ -24,16 +24,8 @@ fn render_mesh(mesh: &Mesh, shading: Shading, light_dir: Vec3) -> Vec<f32> {
         vec![light],
         Vec3::splat(0.2),
     );
-    let f = common::render(
-        &s,
-        2,
-        Outputs {
-            linear: true,
-            ..Outputs::default()
-        },
-    );
     // Luminance-free measure: the blue channel, unclamped.
-    f.linear.unwrap().chunks_exact(3).map(|c| c[2]).collect()
+    linear_image(&s).chunks_exact(3).map(|c| c[2]).collect()
 }
 
 #[test]
@@ -721,15 +713,7 @@ fn phong_shades_a_distant_giant_as_a_near_sphere() {
             }],
             Vec3::splat(0.2),
         );
-        let f = common::render(
-            &s,
-            2,
-            Outputs {
-                linear: true,
-                ..Outputs::default()
-            },
-        );
-        f.linear.unwrap()
+        linear_image(&s)
     };
     let (near, far) = (view(1.0), view(1e9));
     let lit = near.iter().filter(|&&v| v > 0.05).count();

@@ -836,9 +836,45 @@ mod tests {
         assert!(culled_somewhere > 250, "{culled_somewhere} clusters culled");
     }
 
+    /// Puts every triangle of `chunk` in the bins of all four tiles of a 2 x 2-tile viewport:
+    /// the rasterizer clips each to the tile.
+    fn bin_to_four_tiles(chunk: &mut Chunk) {
+        let n = chunk.tris.len() as u32;
+        chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
+        chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
+    }
+
+    /// The four tiles of `chunk` rasterized at `level`: per tile, its depths as bits (equal
+    /// values of different bits would not do), ids and coverage counts.
+    fn raster_four_tiles(
+        chunk: &Chunk,
+        level: super::super::SimdLevel,
+    ) -> Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> {
+        use super::super::raster::{TileBuffers, raster_tile};
+        (0..4)
+            .map(|tile| {
+                let (x, y) = (
+                    (tile % 2) as i32 * TILE as i32,
+                    (tile / 2) as i32 * TILE as i32,
+                );
+                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
+                let mut buf = TileBuffers::new();
+                raster_tile(
+                    level,
+                    std::slice::from_ref(chunk),
+                    tile,
+                    rect,
+                    &mut buf,
+                    true,
+                );
+                let depth = buf.depth.iter().map(|d| d.to_bits()).collect();
+                (depth, buf.id, buf.coverage)
+            })
+            .collect()
+    }
+
     #[test]
     fn small_triangles_rasterize_as_the_general_path_does() {
-        use super::super::raster::{TileBuffers, raster_tile};
         // Four tiles, so that tile edges cut some triangles' boxes.
         let viewport = Viewport::new(2 * TILE, 2 * TILE);
         let mut rng = crate::test_rng::Rng(99);
@@ -891,34 +927,10 @@ mod tests {
                 .collect(),
             ..Chunk::default()
         };
-        // Every triangle in every tile's bin: the rasterizer clips each to the tile.
         for chunk in [&mut small, &mut general] {
-            let n = chunk.tris.len() as u32;
-            chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
-            chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
+            bin_to_four_tiles(chunk);
         }
-        let raster = |chunk: &Chunk| {
-            let mut tiles = Vec::new();
-            for tile in 0..4 {
-                let (x, y) = (
-                    (tile % 2) as i32 * TILE as i32,
-                    (tile / 2) as i32 * TILE as i32,
-                );
-                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
-                let mut buf = TileBuffers::new();
-                let level = super::super::SimdLevel::Scalar;
-                raster_tile(
-                    level,
-                    std::slice::from_ref(chunk),
-                    tile,
-                    rect,
-                    &mut buf,
-                    true,
-                );
-                tiles.push((buf.depth, buf.id, buf.coverage));
-            }
-            tiles
-        };
+        let raster = |chunk: &Chunk| raster_four_tiles(chunk, super::super::SimdLevel::Scalar);
         let (a, b) = (raster(&small), raster(&general));
         assert!(a == b, "the small path differs from the general one");
         let overlaps: usize = a
@@ -931,7 +943,6 @@ mod tests {
     #[test]
     fn every_simd_level_rasterizes_as_the_scalar_one() {
         use super::super::SimdLevel;
-        use super::super::raster::{TileBuffers, raster_tile};
         // Overlapping triangles from sub-pixel to wider than a tile, so that every kind of row
         // (narrow rows tested per pixel, wide rows' spans) and tile edge is met, with depths
         // from a few values so that ties are common (the earlier triangle keeps the pixel).
@@ -954,32 +965,8 @@ mod tests {
                 chunk.tris.push(t);
             }
         }
-        let n = chunk.tris.len() as u32;
-        chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
-        chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
-        let raster = |level: SimdLevel| {
-            let mut tiles = Vec::new();
-            for tile in 0..4 {
-                let (x, y) = (
-                    (tile % 2) as i32 * TILE as i32,
-                    (tile / 2) as i32 * TILE as i32,
-                );
-                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
-                let mut buf = TileBuffers::new();
-                raster_tile(
-                    level,
-                    std::slice::from_ref(&chunk),
-                    tile,
-                    rect,
-                    &mut buf,
-                    true,
-                );
-                // Depth as bits: equal values of different bits would not do.
-                let depth: Vec<u32> = buf.depth.iter().map(|d| d.to_bits()).collect();
-                tiles.push((depth, buf.id, buf.coverage));
-            }
-            tiles
-        };
+        bin_to_four_tiles(&mut chunk);
+        let raster = |level: SimdLevel| raster_four_tiles(&chunk, level);
         let scalar = raster(SimdLevel::Scalar);
         let covered: usize = scalar
             .iter()

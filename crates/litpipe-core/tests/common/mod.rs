@@ -79,6 +79,20 @@ pub fn render(scene: &Scene, threads: usize, outputs: Outputs) -> Frame {
         .unwrap()
 }
 
+/// The unclamped linear image of `scene` (RGB per pixel), on 2 threads.
+pub fn linear_image(scene: &Scene) -> Vec<f32> {
+    render(
+        scene,
+        2,
+        Outputs {
+            linear: true,
+            ..Outputs::default()
+        },
+    )
+    .linear
+    .unwrap()
+}
+
 /// Coverage counts of `mesh` under `camera`, with culling off.
 pub fn coverage(mesh: Mesh, camera: Camera, width: u32, height: u32) -> Vec<u32> {
     let s = scene(
