@@ -684,12 +684,13 @@ fn asking_for_more_outputs_changes_no_colour() {
 }
 
 #[test]
-fn phong_shades_a_distant_giant_as_a_near_sphere() {
-    // The same view at two scales: a unit sphere 3 units in front of the eye, and one 1e9
-    // times larger and farther. A light at infinity and a local viewer are scale-free, so the
-    // images agree to rounding; interpolation must not lose the normal as 1 / w shrinks.
-    // (Beyond a scale of about 1e12 the normal matrix's f32 inverse overflows, at any
-    // distance; beyond about 1e19 so do eye-space positions' |p|^2 in the equation.)
+fn phong_shades_a_sphere_alike_at_any_scale() {
+    // The same view at several scales: a unit sphere 3 units in front of the eye, and ones
+    // up to 1e15 times smaller or larger and nearer or farther. A light at infinity and a
+    // local viewer are scale-free, so the images agree to rounding: the normal matrix must not
+    // divide by a determinant that overflows (at 1e15 it is 1e45), and interpolation must not
+    // lose the normal as 1 / w shrinks. (Beyond about 1e19, eye-space positions' |p|^2
+    // overflows in the equation itself.)
     let view = |scale: f32| {
         let mut sphere = object(smooth_sphere(1.0, 24, 12), shiny());
         sphere.transform.scale = Vec3::splat(scale);
@@ -715,13 +716,15 @@ fn phong_shades_a_distant_giant_as_a_near_sphere() {
         );
         linear_image(&s)
     };
-    let (near, far) = (view(1.0), view(1e9));
+    let near = view(1.0);
     let lit = near.iter().filter(|&&v| v > 0.05).count();
     assert!(lit > 3000, "{lit} lit channel values");
-    let worst = near
-        .iter()
-        .zip(&far)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
-    assert!(worst < 1e-3, "largest difference {worst}");
+    for scale in [1e-15, 1e-6, 1e9, 1e15] {
+        let worst = near
+            .iter()
+            .zip(&view(scale))
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "at scale {scale}: largest difference {worst}");
+    }
 }

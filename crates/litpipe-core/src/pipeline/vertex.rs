@@ -173,7 +173,7 @@ pub(crate) fn run(
         let eye_from_model = ctx.eye_from_world * object.transform.world_from_model();
         let clip_from_model = ctx.clip_from_eye * eye_from_model;
         // Normals by the inverse transpose (the contract; Foley and van Dam 5.6).
-        let normal_from_model = Mat3::from_mat4(eye_from_model).inverse().transpose();
+        let normal_from_model = normal_matrix(Mat3::from_mat4(eye_from_model));
         let mirrored = Mat3::from_mat4(eye_from_model).determinant() < 0.0;
         let eye_in_eye_space = match scene.camera.projection {
             Projection::Perspective { .. } => Vec4::W,
@@ -257,6 +257,30 @@ pub(crate) fn run(
         base += n;
         triangle_base += mesh.triangles().len();
     }
+}
+
+/// The inverse transpose of `m` up to a positive factor, which is all that unit normals need:
+/// its cofactor matrix (the inverse transpose times the determinant), times the
+/// determinant's sign, scaled so that its largest entry is 1. No division by the determinant,
+/// which overflows `f32` for objects scaled beyond about 10^12 (and underflows below
+/// 10^-12), where the inverse would give no normals at all. A singular `m` gives zeros.
+pub(crate) fn normal_matrix(m: Mat3) -> Mat3 {
+    let cofactors = Mat3::from_cols(
+        m.y_axis.cross(m.z_axis),
+        m.z_axis.cross(m.x_axis),
+        m.x_axis.cross(m.y_axis),
+    );
+    // Only the determinant's sign is used, which survives its overflow to an infinity.
+    let det = m.z_axis.dot(cofactors.z_axis);
+    let largest = cofactors
+        .abs()
+        .to_cols_array()
+        .into_iter()
+        .fold(0.0f32, f32::max);
+    if det == 0.0 || det.is_nan() || largest == 0.0 || !largest.is_finite() {
+        return Mat3::ZERO;
+    }
+    cofactors * (det.signum() / largest)
 }
 
 /// Eye-space unit normals of model-space normals `normals`: `m * n` at unit length, as glam's
@@ -382,6 +406,43 @@ pub(crate) fn light_needed(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_normal_matrix_turns_normals_as_the_inverse_transpose_does() {
+        let mut rng = crate::test_rng::Rng(11);
+        let mut random = move || rng.range(-1.0, 1.0);
+        for case in 0..300 {
+            let m = Mat3::from_cols_array(&std::array::from_fn(|_| random()));
+            if m.determinant().abs() < 0.05 {
+                continue;
+            }
+            // Every scale, mirrored ones included: the same directions as the inverse
+            // transpose, which is still finite at these.
+            let scale = [1e-9f32, 1e-3, 1.0, 1e3, 1e9][case % 5];
+            let sign = if case % 2 == 0 { 1.0 } else { -1.0 };
+            let m = m * (sign * scale);
+            let (ours, exact) = (normal_matrix(m), m.inverse().transpose());
+            let largest = ours
+                .abs()
+                .to_cols_array()
+                .into_iter()
+                .fold(0.0f32, f32::max);
+            assert!((largest - 1.0).abs() < 1e-6, "largest entry {largest}");
+            for _ in 0..4 {
+                let n = Vec3::new(random(), random(), random());
+                let (a, b) = ((ours * n).normalize(), (exact * n).normalize());
+                assert!(a.dot(b) > 1.0 - 1e-5, "{a} against {b} for {m}");
+            }
+        }
+        // Scales whose determinant overflows or underflows f32 still give normals.
+        for scale in [1e-15f32, 1e15] {
+            let m = Mat3::from_diagonal(Vec3::new(1.0, 2.0, -3.0)) * scale;
+            let n = (normal_matrix(m) * Vec3::new(1.0, 1.0, 1.0)).normalize();
+            let want = Vec3::new(1.0, 0.5, -1.0 / 3.0).normalize();
+            assert!(n.dot(want) > 1.0 - 1e-6, "{n} at scale {scale}");
+        }
+        assert_eq!(normal_matrix(Mat3::ZERO), Mat3::ZERO);
+    }
 
     #[test]
     fn eye_normals_are_the_same_bits_at_every_simd_level() {
