@@ -188,10 +188,8 @@ impl<const N: usize> Real for Lanes<N> {
         {
             // One exponent in every lane (one material): the choice between the two ways of
             // `pow` is made once, and the squarings' count is a loop over the exponent's bits.
-            if let Some(n) = whole_exponent(e0) {
-                let floor = squaring_floor(n);
-                let x = lanes!(|i| if self.0[i] >= floor { self.0[i] } else { 0.0 });
-                return pow_whole(x, n);
+            if let Some(r) = pow_one_whole_exponent(self, e0) {
+                return r;
             }
             return lanes!(|i| pow_exp_log(self.0[i], e.0[i]));
         }
@@ -441,6 +439,14 @@ fn squaring_floor(n: u32) -> f32 {
         Some(&k) if n > 0 => f32::from_bits((127 - k) << 23),
         _ => 0.0,
     }
+}
+
+/// `x^e` in every lane for one exponent `e`, if [`pow`] squares for it: the bases below the
+/// floor flushed to 0, then [`pow_whole`]. The one such path for every lane type.
+#[inline(always)]
+fn pow_one_whole_exponent<R: Real>(x: R, e: f32) -> Option<R> {
+    let n = whole_exponent(e)?;
+    Some(pow_whole(R::where_ge(x, R::splat(squaring_floor(n)), x), n))
 }
 
 /// `x^n` by repeated squaring: `x^(2^k)` for each bit `k` of `n`, multiplied into the result

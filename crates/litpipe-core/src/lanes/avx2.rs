@@ -20,7 +20,7 @@
 //! `SimdLevel::is_supported` (its `simd_fns!` functions); the `#[inline(always)]` operations
 //! are inlined there, and the intrinsics with them.
 
-use super::{Lanes, Real, Wide, pow_whole, squaring_floor, whole_exponent};
+use super::{Lanes, Real, Wide, pow_one_whole_exponent};
 use std::arch::x86_64::*;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -168,9 +168,8 @@ where
         // Safety: as in `each!`.
         let e0 = unsafe { _mm_cvtss_f32(_mm256_castps256_ps128(e.0[0])) };
         let same = Self::mask_bits(each!(cmp_eq, e, Self::splat(e0)), true);
-        if same && let Some(n) = whole_exponent(e0) {
-            let x = Self::where_ge(self, Self::splat(squaring_floor(n)), self);
-            return pow_whole(x, n);
+        if same && let Some(r) = pow_one_whole_exponent(self, e0) {
+            return r;
         }
         self.pow_lanes(e)
     }
