@@ -124,7 +124,7 @@ impl<const N: usize> Wide<N> for Lanes<N> {
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 #[cfg(target_arch = "x86_64")]
-pub(crate) use avx2::Avx2x16;
+pub(crate) use avx2::{Avx2x8, Avx2x16};
 
 /// `N` `f32` lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]

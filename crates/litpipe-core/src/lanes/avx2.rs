@@ -1,7 +1,8 @@
 //! Lanes in AVX registers, written with `std::arch` intrinsics, for the pipeline's functions
 //! compiled with AVX2: [`Avx2x16`], sixteen lanes in two registers (two independent chains,
 //! which hide the latency of the divisions and square roots better than one: eight lanes in
-//! one register measured 13-19% slower for Phong).
+//! one register measured 13-19% slower for Phong), and [`Avx2x8`], eight lanes in one, for
+//! groups that would fill half of sixteen.
 //!
 //! [`Lanes<16>`] leaves the choice of vector instructions to LLVM, which fully unrolls its
 //! loops and then packs the scalar operations back into vectors (the SLP vectoriser). Over
@@ -30,6 +31,9 @@ pub struct Avx2<const R: usize>([__m256; R]);
 
 /// Sixteen lanes in two registers.
 pub type Avx2x16 = Avx2<2>;
+
+/// Eight lanes in one register: for groups that fill at most half of an [`Avx2x16`].
+pub type Avx2x8 = Avx2<1>;
 
 /// Applies a one- or two-operand intrinsic to each register.
 macro_rules! each {
@@ -263,6 +267,7 @@ macro_rules! wide {
     };
 }
 wide!(2, 16);
+wide!(1, 8);
 
 #[cfg(test)]
 mod tests {
@@ -292,15 +297,18 @@ mod tests {
         std::array::from_fn(|i| SPECIAL[(i + k) % 16])
     }
 
-    /// Each operation's result for `Avx2x16` and for `Lanes<16>` (the reference, `f32`'s
-    /// operations per lane).
+    /// Each operation's result for `W` (`Avx2x16` or `Avx2x8`) and for `Lanes<N>` (the
+    /// reference, `f32`'s operations per lane).
     #[target_feature(enable = "avx2")]
-    fn both(a: [f32; 16], b: [f32; 16]) -> Vec<(&'static str, [f32; 16], [f32; 16])> {
-        let (x, y) = (Avx2x16::from_array(a), Avx2x16::from_array(b));
+    fn both<W: Wide<N>, const N: usize>(
+        a: [f32; N],
+        b: [f32; N],
+    ) -> Vec<(&'static str, [f32; N], [f32; N])> {
+        let (x, y) = (W::from_array(a), W::from_array(b));
         let (u, v) = (Lanes(a), Lanes(b));
         let base = a.map(|a| a.abs().min(2.0));
-        let exponents: [f32; 16] = std::array::from_fn(|i| [0.0, 1.0, 2.0, 32.0, 7.5, 64.0][i % 6]);
-        let bool_lanes = |b: bool| [if b { 1.0 } else { 0.0 }; 16];
+        let exponents: [f32; N] = std::array::from_fn(|i| [0.0, 1.0, 2.0, 32.0, 7.5, 64.0][i % 6]);
+        let bool_lanes = |b: bool| [if b { 1.0 } else { 0.0 }; N];
         vec![
             ("add", (x + y).to_array(), (u + v).0),
             ("sub", (x - y).to_array(), (u - v).0),
@@ -311,12 +319,12 @@ mod tests {
             ("sqrt", x.sqrt().to_array(), u.sqrt().0),
             (
                 "where_positive",
-                Avx2x16::where_positive(x, y).to_array(),
+                W::where_positive(x, y).to_array(),
                 Lanes::where_positive(u, v).0,
             ),
             (
                 "where_ge",
-                Avx2x16::where_ge(x, y, x).to_array(),
+                W::where_ge(x, y, x).to_array(),
                 Lanes::where_ge(u, v, u).0,
             ),
             (
@@ -331,31 +339,35 @@ mod tests {
             ),
             (
                 "pack_linear",
-                Avx2x16::pack_linear(x, y, x * y).map(f32::from_bits),
+                W::pack_linear(x, y, x * y).map(f32::from_bits),
                 Lanes::pack_linear(u, v, u * v).map(f32::from_bits),
             ),
             (
                 "pow, mixed exponents",
-                Avx2x16::from_array(base)
-                    .powf(Avx2x16::from_array(exponents))
+                W::from_array(base)
+                    .powf(W::from_array(exponents))
                     .to_array(),
                 Lanes(base).powf(Lanes(exponents)).0,
             ),
             (
                 "pow, one exponent",
-                Avx2x16::from_array(base)
-                    .powf(Avx2x16::splat(32.0))
-                    .to_array(),
+                W::from_array(base).powf(W::splat(32.0)).to_array(),
                 Lanes(base).powf(Lanes::splat(32.0)).0,
             ),
             (
                 "pow, one fractional exponent",
-                Avx2x16::from_array(base)
-                    .powf(Avx2x16::splat(7.5))
-                    .to_array(),
+                W::from_array(base).powf(W::splat(7.5)).to_array(),
                 Lanes(base).powf(Lanes::splat(7.5)).0,
             ),
         ]
+    }
+
+    /// `both`'s results with the lanes as vectors, to check either width alike.
+    type Results = Vec<(&'static str, Vec<f32>, Vec<f32>)>;
+    fn as_vecs<const N: usize>(r: Vec<(&'static str, [f32; N], [f32; N])>) -> Results {
+        r.into_iter()
+            .map(|(op, g, w)| (op, g.to_vec(), w.to_vec()))
+            .collect()
     }
 
     #[test]
@@ -366,19 +378,37 @@ mod tests {
         }
         for k in 0..16 {
             let (a, b) = (SPECIAL, rotated(k));
+            let half = |v: [f32; 16], h: usize| -> [f32; 8] { v[8 * h..][..8].try_into().unwrap() };
             // Safety: AVX2 was detected above.
-            for (op, got, want) in unsafe { both(a, b) } {
-                for i in 0..16 {
-                    let (g, w) = (got[i], want[i]);
-                    // `max` of two zeros may give either zero (module docs).
-                    let zeros = op == "max" && a[i] == 0.0 && b[i] == 0.0;
-                    let same = g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan());
-                    assert!(
-                        same || (zeros && g == 0.0),
-                        "{op}({}, {}) = {g} where f32 gives {w}",
-                        a[i],
-                        b[i]
-                    );
+            let mut cases = vec![(
+                a.to_vec(),
+                b.to_vec(),
+                as_vecs(unsafe { both::<Avx2x16, 16>(a, b) }),
+            )];
+            for h in 0..2 {
+                let (a, b) = (half(a, h), half(b, h));
+                // Safety: as above.
+                cases.push((
+                    a.to_vec(),
+                    b.to_vec(),
+                    as_vecs(unsafe { both::<Avx2x8, 8>(a, b) }),
+                ));
+            }
+            for (a, b, results) in cases {
+                for (op, got, want) in results {
+                    for i in 0..a.len() {
+                        let (g, w) = (got[i], want[i]);
+                        // `max` of two zeros may give either zero (module docs).
+                        let zeros = op == "max" && a[i] == 0.0 && b[i] == 0.0;
+                        let same = g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan());
+                        assert!(
+                            same || (zeros && g == 0.0),
+                            "{op}({}, {}) = {g} where f32 gives {w} ({} lanes)",
+                            a[i],
+                            b[i],
+                            a.len()
+                        );
+                    }
                 }
             }
         }

@@ -20,7 +20,7 @@ use super::setup::{Chunk, TILE, TriSetup};
 use super::vertex::{Triangles, VertexStream};
 use super::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
 #[cfg(target_arch = "x86_64")]
-use crate::lanes::Avx2x16;
+use crate::lanes::{Avx2x8, Avx2x16};
 use crate::lanes::{Lanes, Real, V3, Wide};
 use crate::lighting::illuminate_lanes;
 use crate::lighting::{Sample, illuminate, illuminate_sample};
@@ -837,7 +837,7 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
     // As in `geometry_pass`: a direct-mapped cache of triangles' constants, by id.
     let mut cache = std::mem::take(&mut gb.colors);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
-    let lane_offsets = W::from_array(std::array::from_fn(|i| i as f32));
+    let lane_offsets = W::from_array(lane_numbers());
     let packed_background = packed_background(ctx);
     gb.stage.len = 0;
     for (id, at, x, y, run) in Runs::new(rect, ids) {
@@ -935,7 +935,7 @@ fn geometry_dispatch(
             // Safety: as above.
             unsafe { geometry_pass_avx2(inputs, rect, ids, gb) }
         }
-        _ => geometry_pass::<Lanes<8>, 8>(inputs, rect, ids, gb),
+        _ => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4>(inputs, rect, ids, gb),
     }
 }
 
@@ -946,8 +946,8 @@ simd_fns! {
         ids: &[u32],
         gb: &mut GBuffer,
     ) -> usize {
-        avx2: geometry_pass::<Avx2x16, 16>(inputs, rect, ids, gb),
-        avx512: geometry_pass::<Lanes<16>, 16>(inputs, rect, ids, gb),
+        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8>(inputs, rect, ids, gb),
+        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8>(inputs, rect, ids, gb),
     }
 }
 
@@ -960,8 +960,14 @@ const DIRECT_RUN: usize = 4;
 /// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal, material and place
 /// in the tile into the G-buffer. A group writes up to `N - 1` lanes past its last pixel, which
 /// later pixels overwrite (the G-buffer has room for them).
+///
+/// A run's whole groups of `N` are lit here; what is left of it goes to the G-buffer in one
+/// group of `N`, or of `M = N / 2` lanes (`H`) if it fits: half of the runs' leftovers at
+/// 10k-100k triangles are 8 pixels or fewer, and an `M`-lane group costs half as much (10k Phong
+/// 1T -6%; a third width of 4 lanes for leftovers of 1-4 pixels measured no gain). Lanes are
+/// independent, so the width changes no bits.
 #[inline(always)]
-fn geometry_pass<W: Wide<N>, const N: usize>(
+fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
@@ -975,7 +981,7 @@ fn geometry_pass<W: Wide<N>, const N: usize>(
     // G-buffer is written.
     let mut cache = std::mem::take(&mut gb.cache);
     cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
-    let lane_offsets = W::from_array(std::array::from_fn(|i| i as f32));
+    let lane_offsets = W::from_array(lane_numbers());
     let packed_background = packed_background(inputs.ctx);
     gb.stage.len = 0;
     for (id, at, x, y, run) in Runs::new(rect, ids) {
@@ -993,25 +999,29 @@ fn geometry_pass<W: Wide<N>, const N: usize>(
         });
         let (dx0, dy) = g.planes.offsets(x, y);
         if run >= DIRECT_RUN {
-            let t = g.planes.splat::<W>();
-            for group in (0..run).step_by(N) {
-                let dx = W::splat(dx0 + group as f32) + lane_offsets;
-                let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
-                if run - group >= N {
+            // Whole groups of `N`, then the rest in one group of `N`, or of `M` if it fits.
+            let whole = run - run % N;
+            let rest = run - whole;
+            if whole > 0 || rest > M {
+                let t = g.planes.splat::<W>();
+                for group in (0..whole).step_by(N) {
+                    let dx = W::splat(dx0 + group as f32) + lane_offsets;
+                    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
                     // A whole group of one triangle: lit here, without the trip through the
                     // G-buffer (the same operations per lane as `light_groups`).
                     let m = material_splat::<W>(&inputs.ctx.materials[material as usize]);
                     let packed = light_packed::<W, N>(inputs.ctx, p, n, &m);
                     gb.rgb[at + group..at + group + N].copy_from_slice(&packed);
-                    continue;
                 }
-                let pixel = (at + group) as u16;
-                let mut pixels = [0u16; N];
-                for (lane, out) in pixels.iter_mut().enumerate() {
-                    *out = pixel + lane as u16;
+                if rest > M {
+                    let run = (at + whole, rest, material);
+                    count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
                 }
-                gb.put_lanes(count, &p, &n, &[material; N], &pixels);
-                count += (run - group).min(N);
+            }
+            if rest > 0 && rest <= M {
+                let t = g.planes.splat::<H>();
+                let run = (at + whole, rest, material);
+                count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
             }
         } else {
             for j in 0..run {
@@ -1025,6 +1035,30 @@ fn geometry_pass<W: Wide<N>, const N: usize>(
     }
     gb.cache = cache;
     flush_stage::<W, N>(gb, count, perspective)
+}
+
+/// Interpolates a run of `len <= N` pixels of one triangle, `(at, len, material)` with `at` its
+/// first pixel's place in the tile, into the G-buffer from entry `count` on; `(dx, dy)` is the
+/// first pixel's offset from the planes' origin. Returns the new count.
+#[inline(always)]
+fn put_run<W: Wide<N>, const N: usize>(
+    gb: &mut GBuffer,
+    count: usize,
+    t: &LanePlanes<W, 6>,
+    dx: f32,
+    dy: f32,
+    (at, len, material): (usize, usize, u32),
+    perspective: bool,
+) -> usize {
+    debug_assert!(len <= N);
+    let mut pixels = [0u16; N];
+    for (lane, pixel) in pixels.iter_mut().enumerate() {
+        *pixel = (at + lane) as u16;
+    }
+    let dx = W::splat(dx) + W::from_array(lane_numbers());
+    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
+    gb.put_lanes(count, &p, &n, &[material; N], &pixels);
+    count + len
 }
 
 /// Interpolates the staged pixels into the G-buffer from entry `count` on; returns the new
@@ -1135,6 +1169,16 @@ fn light_packed<W: Wide<N>, const N: usize>(
 ) -> [u32; N] {
     let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
     encode_lanes(&c, ctx.settings.encoding)
+}
+
+/// `[0, 1, .., N - 1]`, the lanes' offsets along a row.
+#[inline(always)]
+fn lane_numbers<const N: usize>() -> [f32; N] {
+    let mut a = [0.0; N];
+    for (i, a) in a.iter_mut().enumerate() {
+        *a = i as f32;
+    }
+    a
 }
 
 /// The first `len` entries of `a` (a multiple of `N`) as groups of `N`.
