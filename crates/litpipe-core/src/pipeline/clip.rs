@@ -26,12 +26,12 @@ pub(crate) struct ClipVertex {
 }
 
 /// The six planes, as bits of an outcode.
-const NEAR: u8 = 1;
-const FAR: u8 = 2;
-const LEFT: u8 = 4;
-const RIGHT: u8 = 8;
-const BOTTOM: u8 = 16;
-const TOP: u8 = 32;
+pub(crate) const NEAR: u8 = 1;
+pub(crate) const FAR: u8 = 2;
+pub(crate) const LEFT: u8 = 4;
+pub(crate) const RIGHT: u8 = 8;
+pub(crate) const BOTTOM: u8 = 16;
+pub(crate) const TOP: u8 = 32;
 const PLANES: [u8; 6] = [NEAR, FAR, LEFT, RIGHT, BOTTOM, TOP];
 
 /// The largest polygon one plane can add a vertex to: 3 + 6.

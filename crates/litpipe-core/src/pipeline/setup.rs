@@ -379,8 +379,10 @@ pub(crate) fn setup_chunk(
     sort_bins(viewport.n_tiles(), &mut out.pairs, &mut out.bins);
 }
 
-/// A vertex after the perspective divide and the viewport transform, snapped.
+/// A vertex after the perspective divide and the viewport transform, snapped. `repr(C)`: the
+/// vertex stage's AVX2 path writes it as four 4-byte lanes.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C)]
 pub(crate) struct ScreenVertex {
     /// 16.8 fixed-point pixel coordinates, row 0 at the top; below 2^23 in magnitude inside
     /// the guard band.

@@ -201,18 +201,17 @@ pub(crate) fn run(
             .for_each(|(chunk, ((code, screen), eye_p))| {
                 let start = chunk * VERTEX_CHUNK;
                 let positions = &positions[start..start + code.len()];
-                // Scalar at every level: eight or sixteen vertices at a time measured slower
-                // (gathering and scattering the vertices costs more than the arithmetic).
-                for k in 0..code.len() {
-                    let p = positions[k];
-                    let c = info.clip(p);
-                    // Once per vertex rather than once per triangle corner.
-                    code[k] = super::clip::outcode(c, viewport.guard);
-                    if code[k] == 0 {
-                        screen[k] = super::setup::project(c, viewport).unwrap_or_default();
-                    }
-                    eye_p[k] = eye_from_model.transform_point3(p);
-                }
+                let t = PositionTransforms {
+                    info: &info,
+                    eye_from_model: &eye_from_model,
+                    viewport,
+                };
+                let out = PositionOutputs {
+                    code,
+                    screen,
+                    eye: eye_p,
+                };
+                transform_positions(ctx.simd, &t, positions, out);
             });
         if with_normals {
             vertices.eye_normal[range.clone()]
@@ -256,6 +255,316 @@ pub(crate) fn run(
         }
         base += n;
         triangle_base += mesh.triangles().len();
+    }
+}
+
+/// What the positions' part of the vertex stage transforms with.
+struct PositionTransforms<'a> {
+    info: &'a ObjectInfo,
+    eye_from_model: &'a Mat4,
+    viewport: &'a Viewport,
+}
+
+/// Where the positions' part of the vertex stage writes, one entry per vertex.
+struct PositionOutputs<'a> {
+    code: &'a mut [u8],
+    screen: &'a mut [super::setup::ScreenVertex],
+    eye: &'a mut [Vec3],
+}
+
+/// The positions' part of the vertex stage for vertices `positions`: each one's outcode, its
+/// screen position where the outcode is 0 (`ScreenVertex::default()` elsewhere) and its
+/// eye-space position, at SIMD level `simd`. The same bits at every level: the scalar loop is
+/// the reference.
+fn transform_positions(
+    simd: SimdLevel,
+    t: &PositionTransforms,
+    positions: &[Vec3],
+    out: PositionOutputs,
+) {
+    let done = match simd {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { positions_avx2(t, positions, out.code, out.screen, out.eye) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: as above.
+            unsafe { positions_avx512(t, positions, out.code, out.screen, out.eye) }
+        }
+        _ => 0,
+    };
+    for (k, &p) in positions.iter().enumerate().skip(done) {
+        let c = t.info.clip(p);
+        // Once per vertex rather than once per triangle corner.
+        out.code[k] = super::clip::outcode(c, t.viewport.guard);
+        out.screen[k] = match out.code[k] {
+            0 => super::setup::project(c, t.viewport).unwrap_or_default(),
+            _ => Default::default(),
+        };
+        out.eye[k] = t.eye_from_model.transform_point3(p);
+    }
+}
+
+simd_fns! {
+    fn (positions_avx2, positions_avx512)(
+        t: &PositionTransforms,
+        positions: &[Vec3],
+        code: &mut [u8],
+        screen: &mut [super::setup::ScreenVertex],
+        eye: &mut [Vec3],
+    ) -> usize {
+        avx2: positions_x8::eight_at_a_time(t, positions, PositionOutputs { code, screen, eye }),
+        avx512: positions_x8::eight_at_a_time(t, positions, PositionOutputs { code, screen, eye }),
+    }
+}
+
+/// [`transform_positions`] eight vertices at a time in AVX registers, with the scalar loop's
+/// operations in its order per lane: glam's `Mat4 * Vec4` (`((X x + Y y) + Z z) + W`, the last
+/// times `w = 1`, which is exact) and `transform_point3` (the same sums), `clip::outcode`
+/// (outside where a distance is NaN or negative) and `setup::project` (the divide, the
+/// viewport, `snap`, and the default where a result is not finite or `1 / w <= 0`).
+///
+/// The vertices are loaded three registers at a time and shuffled into x, y and z registers
+/// (Intel's "3D vector normalization using 256-bit AVX", 2012); the screen vertices go out by
+/// a 4 x 8 transpose and the eye positions as overlapping 16-byte stores. Eight vertices at a
+/// time measured slower in an earlier version that gathered them one lane at a time.
+#[cfg(target_arch = "x86_64")]
+mod positions_x8 {
+    use super::super::clip;
+    use super::super::setup::ONE;
+    use super::{PositionOutputs, PositionTransforms};
+    use glam::{Mat4, Vec3};
+    use std::arch::x86_64::*;
+
+    /// Processes the whole groups of eight of `positions`; returns how many vertices it did.
+    /// Only for functions compiled with AVX2 (`simd_fns!`).
+    #[inline(always)]
+    pub(super) fn eight_at_a_time(
+        t: &PositionTransforms,
+        positions: &[Vec3],
+        out: PositionOutputs,
+    ) -> usize {
+        let (info, viewport) = (t.info, t.viewport);
+        let PositionOutputs { code, screen, eye } = out;
+        let n = positions.len() / 8 * 8;
+        assert!(code.len() >= n && screen.len() >= n && eye.len() >= n);
+        // Safety: AVX2 is enabled in the functions this is inlined into (`simd_fns!`); every
+        // pointer below addresses whole groups of eight entries inside the slices (the
+        // assertion above), and `ScreenVertex` is `repr(C)`: two i32s and two f32s.
+        unsafe {
+            let clip = columns(&info.clip_from_model);
+            let eye_from_model = columns(t.eye_from_model);
+            let guard = [
+                _mm256_set1_ps(viewport.guard.x),
+                _mm256_set1_ps(viewport.guard.y),
+            ];
+            let (w, h) = (viewport.width as f32, viewport.height as f32);
+            let (w, h) = (_mm256_set1_ps(w), _mm256_set1_ps(h));
+            let (half, one, one_fixed) = (
+                _mm256_set1_ps(0.5),
+                _mm256_set1_ps(1.0),
+                _mm256_set1_ps(ONE as f32),
+            );
+            for base in (0..n).step_by(8) {
+                let [x, y, z] = load_soa(positions.as_ptr().add(base).cast());
+                // Clip space, as `ObjectInfo::clip`.
+                let cx = transform(&clip, 0, x, y, z);
+                let cy = transform(&clip, 1, x, y, z);
+                let cz = transform(&clip, 2, x, y, z);
+                let cw = transform(&clip, 3, x, y, z);
+                // `clip::outcode`: a bit per plane whose distance is not >= 0.
+                let gxw = _mm256_mul_ps(guard[0], cw);
+                let gyw = _mm256_mul_ps(guard[1], cw);
+                let near_far = _mm256_or_si256(
+                    outside(_mm256_add_ps(cz, cw), clip::NEAR),
+                    outside(_mm256_sub_ps(cw, cz), clip::FAR),
+                );
+                let left_right = _mm256_or_si256(
+                    outside(_mm256_add_ps(gxw, cx), clip::LEFT),
+                    outside(_mm256_sub_ps(gxw, cx), clip::RIGHT),
+                );
+                let bottom_top = _mm256_or_si256(
+                    outside(_mm256_add_ps(gyw, cy), clip::BOTTOM),
+                    outside(_mm256_sub_ps(gyw, cy), clip::TOP),
+                );
+                let codes = _mm256_or_si256(near_far, _mm256_or_si256(left_right, bottom_top));
+                let words = _mm_packs_epi32(
+                    _mm256_castsi256_si128(codes),
+                    _mm256_extracti128_si256::<1>(codes),
+                );
+                _mm_storel_epi64(
+                    code.as_mut_ptr().add(base).cast(),
+                    _mm_packus_epi16(words, words),
+                );
+
+                // `setup::project`, for every lane; kept where the outcode is 0 and the
+                // results are finite with `1 / w > 0`.
+                let iw = _mm256_div_ps(one, cw);
+                let sx = _mm256_mul_ps(
+                    _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(cx, iw), half), half),
+                    w,
+                );
+                let sy = _mm256_mul_ps(
+                    _mm256_sub_ps(half, _mm256_mul_ps(_mm256_mul_ps(cy, iw), half)),
+                    h,
+                );
+                let sz = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(cz, iw), half), half);
+                let keep = _mm256_and_ps(
+                    _mm256_and_ps(finite(sx), _mm256_and_ps(finite(sy), finite(sz))),
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GT_OQ>(iw, _mm256_setzero_ps()),
+                        _mm256_castsi256_ps(_mm256_cmpeq_epi32(codes, _mm256_setzero_si256())),
+                    ),
+                );
+                let sxi = snap(_mm256_mul_ps(sx, one_fixed));
+                let syi = snap(_mm256_mul_ps(sy, one_fixed));
+                let rows = [
+                    _mm256_and_ps(keep, _mm256_castsi256_ps(sxi)),
+                    _mm256_and_ps(keep, _mm256_castsi256_ps(syi)),
+                    _mm256_and_ps(keep, sz),
+                    _mm256_and_ps(keep, iw),
+                ];
+                store_transposed(screen.as_mut_ptr().add(base).cast(), rows);
+
+                // Eye space, as glam's `transform_point3`.
+                let e = [
+                    transform(&eye_from_model, 0, x, y, z),
+                    transform(&eye_from_model, 1, x, y, z),
+                    transform(&eye_from_model, 2, x, y, z),
+                ];
+                store_aos(eye.as_mut_ptr().add(base).cast(), e);
+            }
+        }
+        n
+    }
+
+    /// The immediate of `_mm256_shuffle_ps` that takes lanes `w, x` of the first operand and
+    /// `y, z` of the second, in each half (`_MM_SHUFFLE`, unstable in `std::arch`).
+    const fn order(z: i32, y: i32, x: i32, w: i32) -> i32 {
+        (z << 6) | (y << 4) | (x << 2) | w
+    }
+
+    /// `m`'s entries in every lane, `[column][row]`.
+    #[inline(always)]
+    unsafe fn columns(m: &Mat4) -> [[__m256; 4]; 4] {
+        let m = m.to_cols_array_2d();
+        // Safety: as in `eight_at_a_time`.
+        let mut out = [[unsafe { _mm256_setzero_ps() }; 4]; 4];
+        for c in 0..4 {
+            for r in 0..4 {
+                out[c][r] = unsafe { _mm256_set1_ps(m[c][r]) };
+            }
+        }
+        out
+    }
+
+    /// `bit` in the lanes where distance `d` is not `>= 0` (negative or NaN), as
+    /// `clip::outcode` counts a point outside.
+    #[inline(always)]
+    unsafe fn outside(d: __m256, bit: u8) -> __m256i {
+        unsafe {
+            let out = _mm256_cmp_ps::<_CMP_NGE_UQ>(d, _mm256_setzero_ps());
+            _mm256_and_si256(_mm256_castps_si256(out), _mm256_set1_epi32(bit as i32))
+        }
+    }
+
+    /// Row `r` of `m * (x, y, z, 1)`: `((m0 x + m1 y) + m2 z) + m3`, glam's order.
+    #[inline(always)]
+    unsafe fn transform(m: &[[__m256; 4]; 4], r: usize, x: __m256, y: __m256, z: __m256) -> __m256 {
+        unsafe {
+            let xy = _mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y));
+            _mm256_add_ps(_mm256_add_ps(xy, _mm256_mul_ps(m[2][r], z)), m[3][r])
+        }
+    }
+
+    /// All ones where `v` is finite.
+    #[inline(always)]
+    unsafe fn finite(v: __m256) -> __m256 {
+        unsafe {
+            let magnitude =
+                _mm256_and_si256(_mm256_castps_si256(v), _mm256_set1_epi32(0x7fff_ffff));
+            _mm256_castsi256_ps(_mm256_cmpgt_epi32(
+                _mm256_set1_epi32(0x7f80_0000),
+                magnitude,
+            ))
+        }
+    }
+
+    /// `setup::snap` per lane: `v + 0.5` where `v >= 0`, else `v - 0.5`, truncated. (Lanes that
+    /// are not finite, or outside `i32`, are masked off by the caller.)
+    #[inline(always)]
+    unsafe fn snap(v: __m256) -> __m256i {
+        unsafe {
+            let bias = _mm256_blendv_ps(
+                _mm256_set1_ps(-0.5),
+                _mm256_set1_ps(0.5),
+                _mm256_cmp_ps::<_CMP_GE_OQ>(v, _mm256_setzero_ps()),
+            );
+            _mm256_cvttps_epi32(_mm256_add_ps(v, bias))
+        }
+    }
+
+    /// Eight `Vec3`s from `p` (24 floats) as their x, y and z lanes.
+    #[inline(always)]
+    unsafe fn load_soa(p: *const f32) -> [__m256; 3] {
+        unsafe {
+            // x0 y0 z0 x1 | x4 y4 z4 x5, y1 z1 x2 y2 | y5 z5 x6 y6, z2 x3 y3 z3 | z6 x7 y7 z7.
+            let m03 = _mm256_loadu2_m128(p.add(12), p);
+            let m14 = _mm256_loadu2_m128(p.add(16), p.add(4));
+            let m25 = _mm256_loadu2_m128(p.add(20), p.add(8));
+            let xy = _mm256_shuffle_ps::<{ order(2, 1, 3, 2) }>(m14, m25);
+            let yz = _mm256_shuffle_ps::<{ order(1, 0, 2, 1) }>(m03, m14);
+            [
+                _mm256_shuffle_ps::<{ order(2, 0, 3, 0) }>(m03, xy),
+                _mm256_shuffle_ps::<{ order(3, 1, 2, 0) }>(yz, xy),
+                _mm256_shuffle_ps::<{ order(3, 0, 3, 1) }>(yz, m25),
+            ]
+        }
+    }
+
+    /// Lane `i` of each of the four rows, `[a, b, c, d]`, as four consecutive floats at
+    /// `p + 4 i`: 32 floats.
+    #[inline(always)]
+    unsafe fn store_transposed(p: *mut f32, [a, b, c, d]: [__m256; 4]) {
+        unsafe {
+            let (ab_lo, ab_hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+            let (cd_lo, cd_hi) = (_mm256_unpacklo_ps(c, d), _mm256_unpackhi_ps(c, d));
+            // Vertices 0 and 4, 1 and 5, 2 and 6, 3 and 7.
+            let v04 = _mm256_shuffle_ps::<{ order(1, 0, 1, 0) }>(ab_lo, cd_lo);
+            let v15 = _mm256_shuffle_ps::<{ order(3, 2, 3, 2) }>(ab_lo, cd_lo);
+            let v26 = _mm256_shuffle_ps::<{ order(1, 0, 1, 0) }>(ab_hi, cd_hi);
+            let v37 = _mm256_shuffle_ps::<{ order(3, 2, 3, 2) }>(ab_hi, cd_hi);
+            _mm256_storeu_ps(p, _mm256_permute2f128_ps::<0x20>(v04, v15));
+            _mm256_storeu_ps(p.add(8), _mm256_permute2f128_ps::<0x20>(v26, v37));
+            _mm256_storeu_ps(p.add(16), _mm256_permute2f128_ps::<0x31>(v04, v15));
+            _mm256_storeu_ps(p.add(24), _mm256_permute2f128_ps::<0x31>(v26, v37));
+        }
+    }
+
+    /// Eight `Vec3`s, lane `i` of `[x, y, z]`, at `p + 3 i`: 24 floats, written as 16-byte
+    /// stores in order, each overwriting the one before's fourth float, the last as 8 + 4.
+    #[inline(always)]
+    unsafe fn store_aos(p: *mut f32, [x, y, z]: [__m256; 3]) {
+        unsafe {
+            let (xy_lo, xy_hi) = (_mm256_unpacklo_ps(x, y), _mm256_unpackhi_ps(x, y));
+            let (zz_lo, zz_hi) = (_mm256_unpacklo_ps(z, z), _mm256_unpackhi_ps(z, z));
+            let v04 = _mm256_shuffle_ps::<{ order(1, 0, 1, 0) }>(xy_lo, zz_lo);
+            let v15 = _mm256_shuffle_ps::<{ order(3, 2, 3, 2) }>(xy_lo, zz_lo);
+            let v26 = _mm256_shuffle_ps::<{ order(1, 0, 1, 0) }>(xy_hi, zz_hi);
+            let v37 = _mm256_shuffle_ps::<{ order(3, 2, 3, 2) }>(xy_hi, zz_hi);
+            _mm_storeu_ps(p, _mm256_castps256_ps128(v04));
+            _mm_storeu_ps(p.add(3), _mm256_castps256_ps128(v15));
+            _mm_storeu_ps(p.add(6), _mm256_castps256_ps128(v26));
+            _mm_storeu_ps(p.add(9), _mm256_castps256_ps128(v37));
+            _mm_storeu_ps(p.add(12), _mm256_extractf128_ps::<1>(v04));
+            _mm_storeu_ps(p.add(15), _mm256_extractf128_ps::<1>(v15));
+            _mm_storeu_ps(p.add(18), _mm256_extractf128_ps::<1>(v26));
+            let last = _mm256_extractf128_ps::<1>(v37);
+            _mm_storel_epi64(p.add(21).cast(), _mm_castps_si128(last));
+            _mm_store_ss(p.add(23), _mm_movehl_ps(last, last));
+        }
     }
 }
 
@@ -477,6 +786,98 @@ mod tests {
                     v.iter().map(|n| n.to_array().map(f32::to_bits)).collect()
                 };
                 assert_eq!(bits(&out), bits(&reference), "{level:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn positions_are_the_same_bits_at_every_simd_level() {
+        let mut rng = crate::test_rng::Rng(5);
+        let mut random = move || rng.range(-4.0, 4.0);
+        // Oblique everything, so that every entry of the matrices counts in every sum (with
+        // zeros the order of the sums would not show).
+        let camera = crate::scene::Camera {
+            eye: Vec3::new(1.0, 2.0, 3.0),
+            ..Default::default()
+        };
+        let world_from_model = Mat4::from_scale_rotation_translation(
+            Vec3::new(1.0, 0.5, 2.0),
+            glam::Quat::from_axis_angle(Vec3::new(1.0, 2.0, -3.0).normalize(), 0.3),
+            Vec3::new(0.1, -0.2, 0.3),
+        );
+        let eye_from_model = camera.eye_from_world() * world_from_model;
+        let viewport = Viewport::new(640, 360);
+        let info = ObjectInfo {
+            material: 0,
+            mirrored: false,
+            vertex_base: 0,
+            triangle_base: 0,
+            clip_from_model: camera.clip_from_eye(640.0 / 360.0) * eye_from_model,
+            eye: Vec4::W,
+        };
+        // Around the camera: inside the view, behind the eye, beyond the guard band, at the
+        // eye itself (w = 0), and not finite; 203 of them (not a multiple of 8).
+        let specials = [
+            eye_from_model.inverse().transform_point3(Vec3::ZERO),
+            Vec3::NAN,
+            Vec3::new(f32::INFINITY, 0.0, 0.0),
+            Vec3::new(0.0, f32::NEG_INFINITY, 1.0),
+            Vec3::new(1e30, -1e30, 0.0),
+            Vec3::new(0.0, 0.0, 2.9),
+            Vec3::new(1e-30, 0.0, 0.0),
+        ];
+        let positions: Vec<Vec3> = (0..203)
+            .map(|k| match specials.get(k / 3) {
+                Some(&p) if k % 3 == 0 => p,
+                _ => Vec3::new(random(), random(), random()),
+            })
+            .collect();
+        let run = |level: SimdLevel| {
+            let n = positions.len();
+            let mut code = vec![0xff; n];
+            let mut screen = vec![
+                super::super::setup::ScreenVertex {
+                    xy: [7, 7],
+                    z: 7.0,
+                    inv_w: 7.0
+                };
+                n
+            ];
+            let mut eye = vec![Vec3::NAN; n];
+            let t = PositionTransforms {
+                info: &info,
+                eye_from_model: &eye_from_model,
+                viewport: &viewport,
+            };
+            let out = PositionOutputs {
+                code: &mut code,
+                screen: &mut screen,
+                eye: &mut eye,
+            };
+            transform_positions(level, &t, &positions, out);
+            let screen: Vec<_> = screen
+                .iter()
+                .map(|s| (s.xy, s.z.to_bits(), s.inv_w.to_bits()))
+                .collect();
+            let eye: Vec<_> = eye.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+            (code, screen, eye)
+        };
+        let reference = run(SimdLevel::Scalar);
+        // The cases are there: inside and outside (the eye, behind the near plane, among
+        // them), and the outside ones have no screen position.
+        let (code, screen, _) = &reference;
+        assert!(code.iter().filter(|&&c| c == 0).count() > 20);
+        assert!(code.iter().filter(|&&c| c != 0).count() > 20);
+        assert!(code[0] & super::super::clip::NEAR != 0);
+        assert!((0..code.len()).all(|k| code[k] == 0 || screen[k] == ([0, 0], 0, 0)));
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            let got = run(level);
+            for (k, p) in positions.iter().enumerate() {
+                let (a, b) = (
+                    (got.0[k], got.1[k], got.2[k]),
+                    (reference.0[k], reference.1[k], reference.2[k]),
+                );
+                assert_eq!(a, b, "{level:?}, vertex {k} at {p}");
             }
         }
     }
