@@ -315,8 +315,8 @@ simd_fns! {
         screen: &mut [super::setup::ScreenVertex],
         eye: &mut [Vec3],
     ) -> usize {
-        avx2: positions_x8::eight_at_a_time(t, positions, PositionOutputs { code, screen, eye }),
-        avx512: positions_x8::eight_at_a_time(t, positions, PositionOutputs { code, screen, eye }),
+        avx2: eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }),
+        avx512: eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }),
     }
 }
 
@@ -331,17 +331,17 @@ simd_fns! {
 /// a 4 x 8 transpose and the eye positions as overlapping 16-byte stores. Eight vertices at a
 /// time measured slower in an earlier version that gathered them one lane at a time.
 #[cfg(target_arch = "x86_64")]
-mod positions_x8 {
+mod eight_vertices {
     use super::super::clip;
     use super::super::setup::ONE;
     use super::{PositionOutputs, PositionTransforms};
-    use glam::{Mat4, Vec3};
+    use glam::{Mat3, Mat4, Vec3};
     use std::arch::x86_64::*;
 
     /// Processes the whole groups of eight of `positions`; returns how many vertices it did.
     /// Only for functions compiled with AVX2 (`simd_fns!`).
     #[inline(always)]
-    pub(super) fn eight_at_a_time(
+    pub(super) fn positions(
         t: &PositionTransforms,
         positions: &[Vec3],
         out: PositionOutputs,
@@ -435,6 +435,48 @@ mod positions_x8 {
                     transform(&eye_from_model, 2, x, y, z),
                 ];
                 store_aos(eye.as_mut_ptr().add(base).cast(), e);
+            }
+        }
+        n
+    }
+
+    /// `eye_normals` for the whole groups of eight of `normals`: glam's `Mat3 * Vec3`
+    /// (`(X x + Y y) + Z z`) and `batch::unit_or_zero` per lane. Returns how many it did.
+    #[inline(always)]
+    pub(super) fn normals(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) -> usize {
+        let n = normals.len() / 8 * 8;
+        assert!(out.len() >= n);
+        // Safety: as in `positions`.
+        unsafe {
+            let m = columns(&Mat4::from_mat3(*m));
+            let zero = _mm256_setzero_ps();
+            for base in (0..n).step_by(8) {
+                let [x, y, z] = load_soa(normals.as_ptr().add(base).cast());
+                let mut rows = [zero; 3];
+                for (r, row) in rows.iter_mut().enumerate() {
+                    let xy = _mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y));
+                    *row = _mm256_add_ps(xy, _mm256_mul_ps(m[2][r], z));
+                }
+                // `batch::unit_or_zero`: `v * (1 / |v|)` where that factor is positive and
+                // finite, +0 elsewhere.
+                let [nx, ny, nz] = rows;
+                let squared = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)),
+                    _mm256_mul_ps(nz, nz),
+                );
+                let rcp = _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_sqrt_ps(squared));
+                let usable = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(rcp, zero),
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(_mm256_set1_ps(f32::MAX), rcp),
+                );
+                let factor = _mm256_and_ps(usable, rcp);
+                let keep = _mm256_cmp_ps::<_CMP_GT_OQ>(factor, zero);
+                let unit = [
+                    _mm256_and_ps(keep, _mm256_mul_ps(nx, factor)),
+                    _mm256_and_ps(keep, _mm256_mul_ps(ny, factor)),
+                    _mm256_and_ps(keep, _mm256_mul_ps(nz, factor)),
+                ];
+                store_aos(out.as_mut_ptr().add(base).cast(), unit);
             }
         }
         n
@@ -618,8 +660,14 @@ fn eye_normals(simd: SimdLevel, m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
 
 simd_fns! {
     fn (normals_avx2, normals_avx512)(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
-        avx2: normals_lanes::<8>(m, normals, out),
-        avx512: normals_lanes::<16>(m, normals, out),
+        avx2: {
+            let done = eight_vertices::normals(m, normals, out);
+            normals_lanes::<8>(m, &normals[done..], &mut out[done..])
+        },
+        avx512: {
+            let done = eight_vertices::normals(m, normals, out);
+            normals_lanes::<16>(m, &normals[done..], &mut out[done..])
+        },
     }
 }
 
