@@ -616,12 +616,13 @@ fn render_frame(
 
     // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
     let n_triangles = triangles.len();
-    let n_chunks = n_triangles.div_ceil(setup::CHUNK);
+    let size = setup::chunk_size(n_triangles);
+    let n_chunks = n_triangles.div_ceil(size);
     chunks.resize_with(n_chunks.max(chunks.len()), setup::Chunk::default);
     let chunks = &mut chunks[..n_chunks];
     chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
-        let start = c * setup::CHUNK;
-        let end = (start + setup::CHUNK).min(n_triangles);
+        let start = c * size;
+        let end = (start + size).min(n_triangles);
         setup::setup_chunk(start..end, &ctx, &viewport, vertices, triangles, chunk);
     });
 

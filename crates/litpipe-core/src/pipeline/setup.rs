@@ -37,10 +37,20 @@ pub(crate) const ONE: i64 = 1 << SUBPIXEL_BITS;
 pub(crate) const HALF: i64 = ONE / 2;
 /// Tile side in pixels.
 pub(crate) const TILE: u32 = 64;
-/// Input triangles per setup chunk. Fixed, so chunking never depends on the thread count; small
-/// enough that a clipped chunk's local triangle ids fit in 16 bits.
+/// The most input triangles per setup chunk: small enough that a clipped chunk's local
+/// triangle ids fit in 16 bits.
 pub(crate) const CHUNK: usize = 8192;
 const _: () = assert!(CHUNK * clip::MAX_CLIPPED_TRIANGLES <= 1 << 16);
+
+/// Input triangles per setup chunk for a frame of `n` triangles: a sixteenth of them (in whole
+/// clusters of 64), between 1024 and [`CHUNK`], so that a frame of a few thousand triangles
+/// still splits into enough chunks to keep every thread busy (two chunks of 8192 and 1608
+/// left one thread with 84% of a 10k frame's setup), and a large frame into few enough that
+/// visiting every chunk's bins per tile stays cheap. It depends on the triangle count only,
+/// never on the thread count; no output depends on it.
+pub(crate) fn chunk_size(n: usize) -> usize {
+    n.div_ceil(16).next_multiple_of(64).clamp(1024, CHUNK)
+}
 /// The guard band reaches this many pixels beyond each side of the viewport.
 const GUARD_PIXELS: f32 = 8192.0;
 
@@ -709,8 +719,9 @@ mod tests {
         }
         let (mut all, mut culled) = (Vec::new(), 0);
         let mut chunk = Chunk::default();
-        for start in (0..triangles.len()).step_by(CHUNK) {
-            let end = (start + CHUNK).min(triangles.len());
+        let size = chunk_size(triangles.len());
+        for start in (0..triangles.len()).step_by(size) {
+            let end = (start + size).min(triangles.len());
             setup_chunk(
                 start..end,
                 &ctx,
