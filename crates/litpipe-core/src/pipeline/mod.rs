@@ -614,7 +614,7 @@ fn render_frame(
         }
     }
 
-    // 2-3. Clipping, setup and binning, in fixed chunks of triangles.
+    // 2-3. Clipping, setup and binning, in chunks of triangles (`setup::chunk_size`).
     let n_triangles = triangles.len();
     let size = setup::chunk_size(n_triangles);
     let n_chunks = n_triangles.div_ceil(size);

@@ -954,9 +954,10 @@ simd_fns! {
 /// Runs of at least this many pixels of one triangle are interpolated `N` at a time with the
 /// triangle's constants in every lane; shorter runs (the pixels of small triangles) wait in the
 /// staging area with their triangle's constants copied per pixel, and go `N` at a time with a
-/// different triangle in each lane. Two since the leftovers of runs can go in half-width
-/// groups (`geometry_pass`): against four, 1M Phong -2% (1T and 2T), 100k -4%, 1M Gouraud
-/// -1.6%, 10k unchanged.
+/// different triangle in each lane. Two since the leftovers of Phong runs can go in
+/// half-width groups (`geometry_pass`): against four, 1M Phong -2% (1T and 2T), 100k -4%, 10k
+/// unchanged; Gouraud (`gouraud_pass`, whose runs all go in full groups: half-width ones
+/// measured no gain there) -1.6% at 1M.
 const DIRECT_RUN: usize = 2;
 
 /// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal, material and place

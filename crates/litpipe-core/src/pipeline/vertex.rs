@@ -315,8 +315,10 @@ simd_fns! {
         screen: &mut [super::setup::ScreenVertex],
         eye: &mut [Vec3],
     ) -> usize {
-        avx2: eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }),
-        avx512: eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }),
+        // Safety (both): AVX2's instructions, in a function compiled with AVX2 or AVX-512
+        // (which implies it), called only where the CPU has the level.
+        avx2: unsafe { eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }) },
+        avx512: unsafe { eight_vertices::positions(t, positions, PositionOutputs { code, screen, eye }) },
     }
 }
 
@@ -338,10 +340,17 @@ mod eight_vertices {
     use glam::{Mat3, Mat4, Vec3};
     use std::arch::x86_64::*;
 
+    // The loads and stores below assume these layouts: glam's `Vec3` as three packed floats
+    // (not `Vec3A`), and a screen vertex as four 4-byte fields.
+    const _: () = assert!(size_of::<Vec3>() == 12 && align_of::<Vec3>() == 4);
+    const _: () = assert!(size_of::<super::super::setup::ScreenVertex>() == 16);
+
     /// Processes the whole groups of eight of `positions`; returns how many vertices it did.
-    /// Only for functions compiled with AVX2 (`simd_fns!`).
+    ///
+    /// # Safety
+    /// Only for functions compiled with AVX2 (`simd_fns!`), on a CPU that has it.
     #[inline(always)]
-    pub(super) fn positions(
+    pub(super) unsafe fn positions(
         t: &PositionTransforms,
         positions: &[Vec3],
         out: PositionOutputs,
@@ -350,8 +359,8 @@ mod eight_vertices {
         let PositionOutputs { code, screen, eye } = out;
         let n = positions.len() / 8 * 8;
         assert!(code.len() >= n && screen.len() >= n && eye.len() >= n);
-        // Safety: AVX2 is enabled in the functions this is inlined into (`simd_fns!`); every
-        // pointer below addresses whole groups of eight entries inside the slices (the
+        // Safety: AVX2 is enabled in the functions this is inlined into (the caller's
+        // contract); every pointer below addresses whole groups of eight entries inside the slices (the
         // assertion above), and `ScreenVertex` is `repr(C)`: two i32s and two f32s.
         unsafe {
             let clip = columns(&info.clip_from_model);
@@ -430,9 +439,9 @@ mod eight_vertices {
 
                 // Eye space, as glam's `transform_point3`.
                 let e = [
-                    transform(&eye_from_model, 0, x, y, z),
-                    transform(&eye_from_model, 1, x, y, z),
-                    transform(&eye_from_model, 2, x, y, z),
+                    transform_point(&eye_from_model, 0, x, y, z),
+                    transform_point(&eye_from_model, 1, x, y, z),
+                    transform_point(&eye_from_model, 2, x, y, z),
                 ];
                 store_aos(eye.as_mut_ptr().add(base).cast(), e);
             }
@@ -442,8 +451,11 @@ mod eight_vertices {
 
     /// `eye_normals` for the whole groups of eight of `normals`: glam's `Mat3 * Vec3`
     /// (`(X x + Y y) + Z z`) and `batch::unit_or_zero` per lane. Returns how many it did.
+    ///
+    /// # Safety
+    /// As for [`positions`].
     #[inline(always)]
-    pub(super) fn normals(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) -> usize {
+    pub(super) unsafe fn normals(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) -> usize {
         let n = normals.len() / 8 * 8;
         assert!(out.len() >= n);
         // Safety: as in `positions`.
@@ -512,12 +524,30 @@ mod eight_vertices {
         }
     }
 
-    /// Row `r` of `m * (x, y, z, 1)`: `((m0 x + m1 y) + m2 z) + m3`, glam's order.
+    /// Row `r` of `m * (x, y, z, 1)` as glam's `Mat4 * Vec4` computes it: `((m0 x + m1 y) +
+    /// m2 z) + m3`, every operand in glam's place (the first operand's NaN is the one an
+    /// x86 sum of two NaNs keeps).
     #[inline(always)]
     unsafe fn transform(m: &[[__m256; 4]; 4], r: usize, x: __m256, y: __m256, z: __m256) -> __m256 {
         unsafe {
             let xy = _mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y));
             _mm256_add_ps(_mm256_add_ps(xy, _mm256_mul_ps(m[2][r], z)), m[3][r])
+        }
+    }
+
+    /// Row `r` of glam's `transform_point3`: `m3 + (m2 z + (m1 y + m0 x))`, the same sums as
+    /// [`transform`] with glam's operands in glam's places.
+    #[inline(always)]
+    unsafe fn transform_point(
+        m: &[[__m256; 4]; 4],
+        r: usize,
+        x: __m256,
+        y: __m256,
+        z: __m256,
+    ) -> __m256 {
+        unsafe {
+            let yx = _mm256_add_ps(_mm256_mul_ps(m[1][r], y), _mm256_mul_ps(m[0][r], x));
+            _mm256_add_ps(m[3][r], _mm256_add_ps(_mm256_mul_ps(m[2][r], z), yx))
         }
     }
 
@@ -534,8 +564,10 @@ mod eight_vertices {
         }
     }
 
-    /// `setup::snap` per lane: `v + 0.5` where `v >= 0`, else `v - 0.5`, truncated. (Lanes that
-    /// are not finite, or outside `i32`, are masked off by the caller.)
+    /// `setup::snap` per lane: `v + 0.5` where `v >= 0`, else `v - 0.5`, truncated. The
+    /// truncation gives `i32::MIN` where `as i32` would saturate, but no kept lane is out of
+    /// range: a vertex inside the guard band (outcode 0) has `|x / w|` within the band, so
+    /// `|sx * ONE|` stays below 2^23 or so; the caller masks off the lanes that are not finite.
     #[inline(always)]
     unsafe fn snap(v: __m256) -> __m256i {
         unsafe {
@@ -661,11 +693,13 @@ fn eye_normals(simd: SimdLevel, m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
 simd_fns! {
     fn (normals_avx2, normals_avx512)(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
         avx2: {
-            let done = eight_vertices::normals(m, normals, out);
+            // Safety: as for `positions_avx2`.
+            let done = unsafe { eight_vertices::normals(m, normals, out) };
             normals_lanes::<8>(m, &normals[done..], &mut out[done..])
         },
         avx512: {
-            let done = eight_vertices::normals(m, normals, out);
+            // Safety: as for `positions_avx2`.
+            let done = unsafe { eight_vertices::normals(m, normals, out) };
             normals_lanes::<16>(m, &normals[done..], &mut out[done..])
         },
     }
@@ -799,6 +833,73 @@ mod tests {
             assert!(n.dot(want) > 1.0 - 1e-6, "{n} at scale {scale}");
         }
         assert_eq!(normal_matrix(Mat3::ZERO), Mat3::ZERO);
+    }
+
+    #[test]
+    fn positions_on_the_planes_and_at_infinite_or_zero_w_are_the_same_bits_at_every_level() {
+        // A made-up clip matrix with w = 1e38 x and x = y = z = 0: every distance to a plane
+        // is w (or 0, exactly on every plane, where x = 0), so the outcode is 0 for x >= 0,
+        // yet the projection fails where w overflows to infinity (1 / w = 0) or is 0 (1 / w
+        // infinite). Those lanes must come out as the default screen vertex, as `project`'s
+        // `None` gives.
+        let clip = Mat4::from_cols(
+            Vec4::new(0.0, 0.0, 0.0, 1e38),
+            Vec4::ZERO,
+            Vec4::ZERO,
+            Vec4::ZERO,
+        );
+        let info = ObjectInfo {
+            material: 0,
+            mirrored: false,
+            vertex_base: 0,
+            triangle_base: 0,
+            clip_from_model: clip,
+            eye: Vec4::W,
+        };
+        let xs = [4.0, 0.0, 1.0, -1.0, 0.5, 8.0, -0.0, 1e-30];
+        let positions: Vec<Vec3> = (0..16)
+            .map(|k| Vec3::new(xs[k % 8], k as f32, 0.0))
+            .collect();
+        let viewport = Viewport::new(64, 64);
+        let run = |level: SimdLevel| {
+            let n = positions.len();
+            let (mut code, mut eye) = (vec![0xff; n], vec![Vec3::NAN; n]);
+            let mut screen = vec![
+                super::super::setup::ScreenVertex {
+                    xy: [7, 7],
+                    z: 7.0,
+                    inv_w: 7.0,
+                };
+                n
+            ];
+            let t = PositionTransforms {
+                info: &info,
+                eye_from_model: &Mat4::IDENTITY,
+                viewport: &viewport,
+            };
+            let out = PositionOutputs {
+                code: &mut code,
+                screen: &mut screen,
+                eye: &mut eye,
+            };
+            transform_positions(level, &t, &positions, out);
+            let screen: Vec<_> = screen
+                .iter()
+                .map(|s| (s.xy, s.z.to_bits(), s.inv_w.to_bits()))
+                .collect();
+            (code, screen)
+        };
+        let (code, screen) = run(SimdLevel::Scalar);
+        // x = 4 and 8: w = inf; x = 0: w = 0, on every plane; both inside, not projected.
+        for k in [0, 1, 5] {
+            assert_eq!((code[k], screen[k]), (0, ([0, 0], 0, 0)), "vertex {k}");
+        }
+        // x = 1: w = 1e38, projected; x = -1: behind the eye.
+        assert_eq!((code[2], screen[2].2), (0, (1.0f32 / 1e38).to_bits()));
+        assert_ne!(code[3], 0);
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            assert_eq!(run(level), (code.clone(), screen.clone()), "{level:?}");
+        }
     }
 
     #[test]
