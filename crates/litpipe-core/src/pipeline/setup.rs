@@ -424,6 +424,29 @@ pub(crate) fn project(p: Vec4, viewport: &Viewport) -> Option<ScreenVertex> {
     })
 }
 
+/// The pixel centres of the (up to) 2 x 2 at the corner of box `[x0, y0, x1, y1]` that the
+/// triangle with `edges` and `flags` covers, as [`TriSetup::small`]'s bits: each edge once at
+/// `(x0, y0)` and stepped from there (exact in integers), without branches.
+#[inline(always)]
+fn small_coverage(edges: &[Edge; 3], flags: u8, [x0, y0, x1, y1]: [i32; 4]) -> u8 {
+    let at = edges_at(edges, flags, x0, y0);
+    let inside = |e: [i64; 3], dx: i64, dy: i64| {
+        let step = |i: usize| e[i] + dx * edges[i].a as i64 * ONE + dy * edges[i].b as i64 * ONE;
+        (step(0) >= 0) & (step(1) >= 0) & (step(2) >= 0)
+    };
+    let (right, below) = (x0 < x1, y0 < y1);
+    u8::from(inside(at, 0, 0))
+        | u8::from(right & inside(at, 1, 0)) << 1
+        | u8::from(below & inside(at, 0, 1)) << 2
+        | u8::from(right & below & inside(at, 1, 1)) << 3
+}
+
+/// The three edge functions plus their top-left biases at the centre of pixel `(x, y)`.
+#[inline(always)]
+fn edges_at(edges: &[Edge; 3], flags: u8, x: i32, y: i32) -> [i64; 3] {
+    [0, 1, 2].map(|i| edges[i].at_pixel(x, y) + bias(flags, i))
+}
+
 /// The top-left rule's bias of edge `i` for [`TriSetup::flags`] `flags`: 0 for a top or left
 /// edge, -1 otherwise.
 #[inline(always)]
@@ -500,18 +523,16 @@ fn setup_triangle(
     // A triangle whose box holds at most 2 x 2 pixel centres (most of a dense mesh's) is
     // tested at each of them: one that covers none is dropped here, before it costs a
     // set-up record, bin entries and a visit in the tile stage. The same test as the
-    // rasterizer's, so no covered pixel is lost.
+    // rasterizer's, so no covered pixel is lost. Which of its pixel centres a triangle of a
+    // pixel or two covers is close to a coin toss on an irregular mesh, so the four tests
+    // are computed without branches (`small_coverage`): on the 1M bunny setup is 11% faster
+    // than with a branch per test, on the regular 1M sphere 3-7% slower. (Testing the empty
+    // box without a branch as well gave the bunny 13% and cost the sphere 13%.)
     let mut small = 0;
     if x1 - x0 <= 1 && y1 - y0 <= 1 {
-        let covers = |dx: i32, dy: i32| {
-            let (x, y) = (x0 + dx, y0 + dy);
-            let inside =
-                x <= x1 && y <= y1 && (0..3).all(|i| edges[i].at_pixel(x, y) + bias(flags, i) >= 0);
-            u8::from(inside) << (2 * dy + dx)
-        };
-        small = covers(0, 0) | covers(1, 0) | covers(0, 1) | covers(1, 1);
+        small = small_coverage(&edges, flags, [x0, y0, x1, y1]);
         if small == 0 {
-            return None;
+            return None; // No pixel centre covered.
         }
     }
     let inv_area2 = (1.0 / area2 as f64) as f32;
