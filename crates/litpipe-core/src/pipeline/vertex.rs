@@ -835,6 +835,43 @@ mod tests {
         assert_eq!(normal_matrix(Mat3::ZERO), Mat3::ZERO);
     }
 
+    /// Every output of [`transform_positions`] at `level`, as bits, from buffers filled with
+    /// other values first (so that an entry left unwritten shows).
+    #[allow(clippy::type_complexity)]
+    fn transformed(
+        level: SimdLevel,
+        info: &ObjectInfo,
+        eye_from_model: &Mat4,
+        viewport: &Viewport,
+        positions: &[Vec3],
+    ) -> (Vec<u8>, Vec<([i32; 2], u32, u32)>, Vec<[u32; 3]>) {
+        let n = positions.len();
+        let unwritten = super::super::setup::ScreenVertex {
+            xy: [7, 7],
+            z: 7.0,
+            inv_w: 7.0,
+        };
+        let (mut code, mut screen, mut eye) =
+            (vec![0xff; n], vec![unwritten; n], vec![Vec3::NAN; n]);
+        let t = PositionTransforms {
+            info,
+            eye_from_model,
+            viewport,
+        };
+        let out = PositionOutputs {
+            code: &mut code,
+            screen: &mut screen,
+            eye: &mut eye,
+        };
+        transform_positions(level, &t, positions, out);
+        let screen = screen
+            .iter()
+            .map(|s| (s.xy, s.z.to_bits(), s.inv_w.to_bits()))
+            .collect();
+        let eye = eye.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+        (code, screen, eye)
+    }
+
     #[test]
     fn positions_on_the_planes_and_at_infinite_or_zero_w_are_the_same_bits_at_every_level() {
         // A made-up clip matrix with w = 1e38 x and x = y = z = 0: every distance to a plane
@@ -862,31 +899,8 @@ mod tests {
             .collect();
         let viewport = Viewport::new(64, 64);
         let run = |level: SimdLevel| {
-            let n = positions.len();
-            let (mut code, mut eye) = (vec![0xff; n], vec![Vec3::NAN; n]);
-            let mut screen = vec![
-                super::super::setup::ScreenVertex {
-                    xy: [7, 7],
-                    z: 7.0,
-                    inv_w: 7.0,
-                };
-                n
-            ];
-            let t = PositionTransforms {
-                info: &info,
-                eye_from_model: &Mat4::IDENTITY,
-                viewport: &viewport,
-            };
-            let out = PositionOutputs {
-                code: &mut code,
-                screen: &mut screen,
-                eye: &mut eye,
-            };
-            transform_positions(level, &t, &positions, out);
-            let screen: Vec<_> = screen
-                .iter()
-                .map(|s| (s.xy, s.z.to_bits(), s.inv_w.to_bits()))
-                .collect();
+            let (code, screen, _) =
+                transformed(level, &info, &Mat4::IDENTITY, &viewport, &positions);
             (code, screen)
         };
         let (code, screen) = run(SimdLevel::Scalar);
@@ -981,36 +995,8 @@ mod tests {
                 _ => Vec3::new(random(), random(), random()),
             })
             .collect();
-        let run = |level: SimdLevel| {
-            let n = positions.len();
-            let mut code = vec![0xff; n];
-            let mut screen = vec![
-                super::super::setup::ScreenVertex {
-                    xy: [7, 7],
-                    z: 7.0,
-                    inv_w: 7.0
-                };
-                n
-            ];
-            let mut eye = vec![Vec3::NAN; n];
-            let t = PositionTransforms {
-                info: &info,
-                eye_from_model: &eye_from_model,
-                viewport: &viewport,
-            };
-            let out = PositionOutputs {
-                code: &mut code,
-                screen: &mut screen,
-                eye: &mut eye,
-            };
-            transform_positions(level, &t, &positions, out);
-            let screen: Vec<_> = screen
-                .iter()
-                .map(|s| (s.xy, s.z.to_bits(), s.inv_w.to_bits()))
-                .collect();
-            let eye: Vec<_> = eye.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
-            (code, screen, eye)
-        };
+        let run =
+            |level: SimdLevel| transformed(level, &info, &eye_from_model, &viewport, &positions);
         let reference = run(SimdLevel::Scalar);
         // The cases are there: inside and outside (the eye, behind the near plane, among
         // them), and the outside ones have no screen position.
