@@ -26,7 +26,11 @@ centroid with the face normal"). Gouraud and Phong draw the indexed mesh.
 The machine is shared: before each measurement the script waits (--quiet-wait) for a second in
 which other processes use almost no CPU, measures how many cores they kept busy meanwhile, and
 repeats a disturbed measurement (--max-others, --retries, within --wait-budget); that load is
-reported beside each row.
+reported beside each row. Other virtual machines on the same host do not show in /proc/stat,
+but they slow every core they share: around each measurement the script also times a fixed
+job on every core (the host probe) and repeats a measurement whose probe ran more than
+--max-host times slower than the fastest probe seen on this machine; that slowdown is reported
+too.
 
 It prints a markdown table and writes it, with the machine and the raw numbers, to
 target/bench-report.md and target/bench-report.json. Images go to target/bench-cases/.
@@ -41,6 +45,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime
+import hashlib
 import json
 import math
 import os
@@ -50,6 +55,7 @@ import shutil
 import statistics
 import subprocess
 import sys
+import threading
 import time
 import tomllib
 from pathlib import Path
@@ -97,14 +103,73 @@ class Others:
         self.cores = max(0.0, other / wall) if wall > 0 else 0.0
 
 
-def wait_quiet(limit_s: float, threshold: float = 0.15) -> float:
-    """Waits (at most limit_s) for a second in which other processes use < threshold cores;
-    returns the last second's load."""
+_PROBE_DATA = bytes(256 * 1024)  # stays in a core's L2
+
+
+def _probe_job() -> None:
+    h = hashlib.sha256()
+    for _ in range(48):
+        h.update(_PROBE_DATA)  # hashlib releases the GIL for large buffers
+
+
+def probe_seconds() -> float:
+    """Wall time of a fixed compute-bound job run once on every CPU at the same time (SHA-256
+    of a buffer in cache, one thread per CPU): about 10 ms here when the host is quiet."""
+    threads = [threading.Thread(target=_probe_job) for _ in range(os.cpu_count() or 1)]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    return time.perf_counter() - t
+
+
+class HostProbe:
+    """How much slower than its best this machine runs the probe now. Other virtual machines on
+    the host slow every core they share and do not show in /proc/stat; this does. The best
+    is kept across runs in target/bench-probe.json, per CPU model, so that a run that starts
+    disturbed still knows it is."""
+
+    PATH = TARGET / "bench-probe.json"
+
+    def __init__(self, cpu: str):
+        self.cpu = cpu
+        try:
+            self.best = float(json.loads(self.PATH.read_text()).get(cpu, math.inf))
+        except (OSError, ValueError, AttributeError):
+            self.best = math.inf
+        self.run_best = math.inf  # this run's fastest probe, for the report
+
+    def seconds(self) -> float:
+        """The fastest of three probes now (a probe lasts about 10 ms)."""
+        t = min(probe_seconds() for _ in range(3))
+        self.run_best = min(self.run_best, t)
+        if t < self.best:
+            self.best = t
+            try:
+                data = json.loads(self.PATH.read_text()) if self.PATH.exists() else {}
+                data[self.cpu] = t
+                self.PATH.write_text(json.dumps(data, indent=1) + "\n")
+            except (OSError, ValueError):
+                pass
+        return t
+
+    def slowdown(self) -> float:
+        return self.seconds() / self.best
+
+
+PROBE: HostProbe | None = None  # set in main()
+
+
+def wait_quiet(limit_s: float, threshold: float = 0.15, host_threshold: float = 1.10) -> float:
+    """Waits (at most limit_s) for a second in which other processes use < threshold cores and
+    the host probe runs within host_threshold of its best; returns the last second's load."""
     deadline = time.time() + limit_s
     while True:
         with Others() as o:
             time.sleep(1.0)
-        if o.cores < threshold or time.time() >= deadline:
+        host_ok = PROBE is None or PROBE.slowdown() <= host_threshold
+        if (o.cores < threshold and host_ok) or time.time() >= deadline:
             return o.cores
 
 # ---------------------------------------------------------------------------------------------
@@ -764,15 +829,21 @@ def measured(run, args, what: str):
         if budget > 0:
             wait_quiet(min(args.quiet_wait, budget))
         t1 = time.perf_counter()
+        before = PROBE.seconds() if PROBE else math.nan
         with Others() as o:
             result = run()
+        # The slower of the probes just before and just after stands for the measurement.
+        o.probe = max(before, PROBE.seconds()) if PROBE else math.nan
+        host = o.probe / PROBE.best if PROBE else 1.0
         # Waiting counts, and so does a repeated measurement.
         SPENT["waiting"] += (t1 - t0) + (time.perf_counter() - t1 if attempt > 0 else 0.0)
-        if best is None or o.cores < best[1].cores:
+        if best is None or (o.cores, o.probe) < (best[1].cores, best[1].probe):
             best = (result, o)
-        if o.cores <= args.max_others or args.wait_budget - SPENT["waiting"] <= 0:
+        quiet = o.cores <= args.max_others and host <= args.max_host
+        if quiet or args.wait_budget - SPENT["waiting"] <= 0:
             break
-        print(f"  {what}: other processes used {o.cores:.2f} cores; "
+        print(f"  {what}: other processes used {o.cores:.2f} cores, the host probe ran "
+              f"{host:.2f}x slower than its best; "
               + ("measuring again" if attempt < args.retries else "keeping the least disturbed"),
               file=sys.stderr, flush=True)
     return best
@@ -859,6 +930,9 @@ def main() -> int:
     ap.add_argument("--max-others", type=float, default=0.25,
                     help="a measurement during which other processes kept more cores than this "
                     "busy is repeated (default 0.25)")
+    ap.add_argument("--max-host", type=float, default=1.15,
+                    help="a measurement around which the host probe ran more than this many "
+                    "times slower than its best is repeated (default 1.15)")
     ap.add_argument("--retries", type=int, default=3,
                     help="how often a disturbed measurement is repeated (default 3)")
     ap.add_argument("--wait-budget", type=float,
@@ -877,6 +951,8 @@ def main() -> int:
     exe = find_litpipe(args)
     gl = GL(args.gl_threads)
     info = machine_info(gl)
+    global PROBE
+    PROBE = HostProbe(info["cpu"])
     print(f"llvmpipe: {gl.renderer}; {gl.version}; LP_NUM_THREADS={args.gl_threads}", file=sys.stderr)
     print(f"litpipe: {exe}", file=sys.stderr)
 
@@ -928,6 +1004,7 @@ def main() -> int:
                 "goal_ratio": case.goal_ratio, "goal_speedup": case.goal_speedup,
                 "image": img, "litpipe_bench_2t": b2,
                 "others_cores": {"gl": o_gl.cores, "lp2": o_lp2.cores, "lp1": o_lp1.cores},
+                "probe_s": {"gl": o_gl.probe, "lp2": o_lp2.probe, "lp1": o_lp1.probe},
             }
             rows.append(row)
             print(
@@ -960,14 +1037,19 @@ def main() -> int:
         "- other load: CPU cores that other processes on this shared machine kept busy during "
         "each measurement (/proc/stat minus this script and its children); above ~0.2 the "
         "timings of that row are disturbed",
+        f"- host: how much slower than its best on this machine ({1e3 * PROBE.best:.1f} ms; "
+        f"this run's best {1e3 * PROBE.run_best:.1f} ms) a fixed job on every CPU ran around "
+        "the measurement, which other virtual machines on the host slow without showing in "
+        "/proc/stat; above ~1.15 the row is disturbed",
         "",
         md,
         "Fastest frames (min instead of median), and the image comparison in detail:",
         "",
         "| case | mode | llvmpipe min ms | litpipe 2T min ms | ratio of mins | litpipe 1T min ms | "
         "covered px (GL / litpipe) | coverage differs px | agreement where both cover | "
-        "max diff | mean diff | all pixels | other load (cores: GL / 2T / 1T) |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "max diff | mean diff | all pixels | other load (cores: GL / 2T / 1T) | "
+        "host (slowdown: GL / 2T / 1T) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|",
     ]
     for r in rows:
         i = r["image"]
@@ -978,7 +1060,9 @@ def main() -> int:
             f"{i['coverage_mismatch']:,} | {100 * i['agree_both']:.2f}% | {i['max_diff_both']} | "
             f"{i['mean_diff_both']:.3f} | {100 * i['agree_all']:.2f}% | "
             f"{r['others_cores']['gl']:.2f} / {r['others_cores']['lp2']:.2f} / "
-            f"{r['others_cores']['lp1']:.2f} |"
+            f"{r['others_cores']['lp1']:.2f} | "
+            + " / ".join(f"{r['probe_s'][k] / PROBE.best:.2f}" for k in ("gl", "lp2", "lp1"))
+            + " |"
         )
     Path(args.report).write_text("\n".join(report) + "\n")
     Path(args.report).with_suffix(".json").write_text(
