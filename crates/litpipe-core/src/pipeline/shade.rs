@@ -25,7 +25,7 @@ use crate::lanes::{Lanes, Real, V3, Wide};
 use crate::lighting::illuminate_lanes;
 use crate::lighting::{Sample, illuminate, illuminate_sample};
 use crate::scene::{Interpolation, Shading};
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// Everything the shading of a tile reads.
 pub(crate) struct ShadeInputs<'a> {
@@ -153,20 +153,40 @@ impl<const K: usize> Planes<K> {
     /// The planes of `values`, the attributes at the set-up triangle's three corners.
     #[inline(always)]
     fn new(tri: &TriSetup, interpolation: Interpolation, values: [[f32; K]; 3]) -> Self {
+        const { assert!(K < 4 * BLEND) };
         let w = WeightPlanes::new(tri, interpolation);
         // The weight planes over `w` at each corner (the weights themselves in screen space),
-        // blended with the corners' values.
+        // blended with the corners' values four attributes at a time (`Vec4`, the same IEEE
+        // operations per lane as `f32`): the `K` values and after them a 1, whose blend
+        // `1 s.x + 1 s.y + 1 s.z` is exactly the denominator's `s.x + s.y + s.z`.
         let q = if w.perspective { w.inv_w } else { Vec3::ONE };
         let [s0, sdx, sdy] = [w.l0 * q, w.ldx * q, w.ldy * q];
-        let blend = |s: Vec3| -> [f32; K] {
-            std::array::from_fn(|k| values[0][k] * s.x + values[1][k] * s.y + values[2][k] * s.z)
+        let mut padded = [[1.0f32; 4 * BLEND]; 3];
+        for (padded, values) in padded.iter_mut().zip(&values) {
+            padded[..K].copy_from_slice(values);
+        }
+        let corner = |i: usize| -> [Vec4; BLEND] {
+            let mut v = [Vec4::ZERO; BLEND];
+            for (h, v) in v.iter_mut().enumerate() {
+                *v = Vec4::from_slice(&padded[i][4 * h..]);
+            }
+            v
         };
+        let v = [corner(0), corner(1), corner(2)];
+        // The `Vec4`s that hold the values and the 1.
+        let used = (K + 4) / 4;
+        let (c0, cdx, cdy) = (
+            blend(&v, s0, used),
+            blend(&v, sdx, used),
+            blend(&v, sdy, used),
+        );
+        let first = |b: &[f32; 4 * BLEND]| -> [f32; K] { b[..K].try_into().expect("K < 4 BLEND") };
         Planes {
             origin: w.origin,
-            c0: blend(s0),
-            cdx: blend(sdx),
-            cdy: blend(sdy),
-            den: [s0, sdx, sdy].map(|s| s.x + s.y + s.z),
+            c0: first(&c0),
+            cdx: first(&cdx),
+            cdy: first(&cdy),
+            den: [c0[K], cdx[K], cdy[K]],
             perspective: w.perspective,
         }
     }
@@ -207,6 +227,21 @@ impl<const K: usize> Planes<K> {
         }
         t
     }
+}
+
+/// `Vec4`s of attributes [`Planes::new`] blends: Phong's six and the denominator's 1.
+const BLEND: usize = 2;
+
+/// `v[0] s.x + v[1] s.y + v[2] s.z`, in that order, for each attribute of the first `used`
+/// `Vec4`s.
+#[inline(always)]
+fn blend(v: &[[Vec4; BLEND]; 3], s: Vec3, used: usize) -> [f32; 4 * BLEND] {
+    let mut out = [1.0; 4 * BLEND];
+    for h in 0..used {
+        let b = v[0][h] * s.x + v[1][h] * s.y + v[2][h] * s.z;
+        out[4 * h..4 * h + 4].copy_from_slice(&b.to_array());
+    }
+    out
 }
 
 /// A triangle's attribute planes per lane (see [`Planes`]). Each lane may hold a different
