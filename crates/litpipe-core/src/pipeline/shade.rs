@@ -161,20 +161,17 @@ impl<const K: usize> Planes<K> {
         // `1 s.x + 1 s.y + 1 s.z` is exactly the denominator's `s.x + s.y + s.z`.
         let q = if w.perspective { w.inv_w } else { Vec3::ONE };
         let [s0, sdx, sdy] = [w.l0 * q, w.ldx * q, w.ldy * q];
-        let mut padded = [[1.0f32; 4 * BLEND]; 3];
-        for (padded, values) in padded.iter_mut().zip(&values) {
-            padded[..K].copy_from_slice(values);
-        }
+        // The `Vec4`s that hold the values and the 1.
+        let used = (K + 4) / 4;
         let corner = |i: usize| -> [Vec4; BLEND] {
-            let mut v = [Vec4::ZERO; BLEND];
-            for (h, v) in v.iter_mut().enumerate() {
-                *v = Vec4::from_slice(&padded[i][4 * h..]);
+            let at = |j: usize| if j < K { values[i][j] } else { 1.0 };
+            let mut v = [Vec4::ONE; BLEND];
+            for (h, v) in v.iter_mut().enumerate().take(used) {
+                *v = Vec4::new(at(4 * h), at(4 * h + 1), at(4 * h + 2), at(4 * h + 3));
             }
             v
         };
         let v = [corner(0), corner(1), corner(2)];
-        // The `Vec4`s that hold the values and the 1.
-        let used = (K + 4) / 4;
         let (c0, cdx, cdy) = (
             blend(&v, s0, used),
             blend(&v, sdx, used),
@@ -1234,10 +1231,9 @@ const _: () = assert!((TILE * TILE).is_power_of_two());
 /// [`GROUP`].
 const STAGE: usize = 64;
 
-/// Short runs' pixels with their triangles' attribute planes, one lane each: for `K`
-/// attributes (6 for Phong, [`flush_stage`], 3 for Gouraud, [`flush_colors`]), fields `0..K`
-/// are the numerators' values at the origin, `K..2K` and `2K..3K` their steps in x and y,
-/// `3K..3K + 3` the denominator's plane and the next two `dx, dy`.
+/// Short runs' pixels with their triangles' attribute planes, one lane each, for `K`
+/// attributes (6 for Phong, [`flush_stage`], 3 for Gouraud, [`flush_colors`]), in the fields
+/// that [`Field`] lays out.
 struct Stage {
     fields: Box<StageFields>,
     pixel: [u16; STAGE],
@@ -1269,15 +1265,15 @@ impl Stage {
         let i = self.len;
         let f = &mut self.fields.0;
         for k in 0..K {
-            f[k][i] = planes.c0[k];
-            f[K + k][i] = planes.cdx[k];
-            f[2 * K + k][i] = planes.cdy[k];
+            f[Field::C0(k).at::<K>()][i] = planes.c0[k];
+            f[Field::Cdx(k).at::<K>()][i] = planes.cdx[k];
+            f[Field::Cdy(k).at::<K>()][i] = planes.cdy[k];
         }
         for (k, &d) in planes.den.iter().enumerate() {
-            f[3 * K + k][i] = d;
+            f[Field::Den(k).at::<K>()][i] = d;
         }
-        f[3 * K + 3][i] = dx;
-        f[3 * K + 4][i] = dy;
+        f[Field::Dx.at::<K>()][i] = dx;
+        f[Field::Dy.at::<K>()][i] = dy;
         self.pixel[i] = pixel;
         self.material[i] = material;
         self.len = i + 1;
@@ -1285,7 +1281,40 @@ impl Stage {
 }
 
 /// The fields of the most attributes a stage holds: Phong's six.
-const STAGE_FIELDS: usize = 3 * 6 + 3 + 2;
+const STAGE_FIELDS: usize = Field::Dy.at::<6>() + 1;
+
+/// A staged pixel's values, each in its own field of [`StageFields`]: for `K` attributes,
+/// [`Field::at`] is the one statement of the layout, which [`Stage::push`] writes and
+/// [`StageFields::planes`] reads.
+#[derive(Clone, Copy)]
+enum Field {
+    /// Attribute `k`'s numerator at the planes' origin.
+    C0(usize),
+    /// Its step in x.
+    Cdx(usize),
+    /// Its step in y.
+    Cdy(usize),
+    /// The denominator's plane: `d0, ddx, ddy`.
+    Den(usize),
+    /// The pixel's offsets from the planes' origin.
+    Dx,
+    Dy,
+}
+
+impl Field {
+    /// The field's index with `K` attributes.
+    #[inline(always)]
+    const fn at<const K: usize>(self) -> usize {
+        match self {
+            Field::C0(k) => k,
+            Field::Cdx(k) => K + k,
+            Field::Cdy(k) => 2 * K + k,
+            Field::Den(k) => 3 * K + k,
+            Field::Dx => 3 * K + 3,
+            Field::Dy => 3 * K + 4,
+        }
+    }
+}
 
 /// The stage's fields of [`STAGE`] pixels each.
 struct StageFields([[f32; STAGE]; STAGE_FIELDS]);
@@ -1305,14 +1334,15 @@ impl StageFields {
             den: [W::splat(0.0); 3],
         };
         for k in 0..K {
-            t.c0[k] = self.lanes(k, at);
-            t.cdx[k] = self.lanes(K + k, at);
-            t.cdy[k] = self.lanes(2 * K + k, at);
+            t.c0[k] = self.lanes(Field::C0(k).at::<K>(), at);
+            t.cdx[k] = self.lanes(Field::Cdx(k).at::<K>(), at);
+            t.cdy[k] = self.lanes(Field::Cdy(k).at::<K>(), at);
         }
         for k in 0..3 {
-            t.den[k] = self.lanes(3 * K + k, at);
+            t.den[k] = self.lanes(Field::Den(k).at::<K>(), at);
         }
-        (t, self.lanes(3 * K + 3, at), self.lanes(3 * K + 4, at))
+        let (dx, dy) = (Field::Dx.at::<K>(), Field::Dy.at::<K>());
+        (t, self.lanes(dx, at), self.lanes(dy, at))
     }
 
     #[inline(always)]
