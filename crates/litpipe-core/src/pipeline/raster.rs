@@ -127,11 +127,23 @@ fn raster_tile_with<const AVX2: bool>(
                 // At most 2 x 2 pixels, whose coverage setup found by the same test: only
                 // their depths, computed as the rows below compute them (from the row's first
                 // pixel in this tile, then `k` steps right), so the result is the same bits.
-                for bit in 0..4 {
+                // Which of them are in this tile, as the same bits: the loop then visits only
+                // the covered pixels here, without a branch per pixel to mispredict (which of
+                // its 2 x 2 centres a triangle of a pixel or two covers is close to a coin
+                // toss on an irregular mesh).
+                let (left, right) = (bbox[0], bbox[0] + 1);
+                let (top, bottom) = (bbox[1], bbox[1] + 1);
+                let col = [(left >= x0) & (left <= x1), (right >= x0) & (right <= x1)];
+                let row = [(top >= y0) & (top <= y1), (bottom >= y0) & (bottom <= y1)];
+                let here = u8::from(col[0] & row[0])
+                    | u8::from(col[1] & row[0]) << 1
+                    | u8::from(col[0] & row[1]) << 2
+                    | u8::from(col[1] & row[1]) << 3;
+                let mut bits = tri.small & here;
+                while bits != 0 {
+                    let bit = bits.trailing_zeros() as i32;
+                    bits &= bits - 1;
                     let (x, y) = (bbox[0] + (bit & 1), bbox[1] + (bit >> 1));
-                    if tri.small & (1 << bit) == 0 || x > x1 || y < y0 || y > y1 || x < x0 {
-                        continue;
-                    }
                     let z_row = tri.z0
                         + eb.at_pixel(x0, y) as f32 * tri.dz[0]
                         + ec.at_pixel(x0, y) as f32 * tri.dz[1];
@@ -140,10 +152,11 @@ fn raster_tile_with<const AVX2: bool>(
                     if count_coverage {
                         buf.coverage[i] += 1;
                     }
-                    if z < buf.depth[i] {
-                        buf.depth[i] = z;
-                        buf.id[i] = id;
-                    }
+                    // The depth test as selects, not a branch (the same result: a NaN depth
+                    // never wins).
+                    let nearer = z < buf.depth[i];
+                    buf.depth[i] = if nearer { z } else { buf.depth[i] };
+                    buf.id[i] = if nearer { id } else { buf.id[i] };
                 }
                 continue;
             }
