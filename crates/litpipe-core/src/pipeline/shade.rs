@@ -72,8 +72,10 @@ impl<'a> Corners<'a> {
         }
     }
 
-    /// A per-vertex attribute at the set-up triangle's three corners.
-    #[inline]
+    /// A per-vertex attribute at the set-up triangle's three corners. Always inlined: pass 1
+    /// calls it for every triangle it meets, and out of line it cost the bunny's Phong frame
+    /// 5% of pass 1's instructions.
+    #[inline(always)]
     fn values(&self, attribute: &[Vec3]) -> [Vec3; 3] {
         let v = self.vertices.map(|i| attribute[i]);
         match self.bary {
