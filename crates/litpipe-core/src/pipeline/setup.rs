@@ -117,11 +117,13 @@ impl Edge {
     }
 
     /// Whether the edge from `p` to `q` is a top or a left edge: a top edge is horizontal
-    /// with the inside below it (`dx > 0` here); a left edge goes up.
+    /// with the inside below it (`dx > 0` here); a left edge goes up. Without branches
+    /// (`&`, `|`): on an irregular mesh the direction of an edge is a coin toss, and with
+    /// `||` and `&&` these were half of setup's mispredicted branches on the 1M bunny.
     #[inline(always)]
     fn is_top_left(p: [i32; 2], q: [i32; 2]) -> bool {
         let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-        dy < 0 || (dy == 0 && dx > 0)
+        (dy < 0) | ((dy == 0) & (dx > 0))
     }
 
     /// The value at the centre of pixel `(x, y)`.
