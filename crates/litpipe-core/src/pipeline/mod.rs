@@ -47,6 +47,19 @@ macro_rules! simd_fns {
     };
 }
 
+/// Asks the CPU to bring the cache line of `p` towards the caches; nothing on other
+/// architectures. Any address will do: prefetching has no effect on memory and never faults.
+#[inline(always)]
+pub(crate) fn prefetch_line(p: *const u8) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing the program sees and cannot fault.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 pub(crate) mod batch;
 pub(crate) mod clip;
 pub mod output;
@@ -56,7 +69,7 @@ pub(crate) mod shade;
 pub(crate) mod vertex;
 
 use crate::lighting::{EyeLight, LightingModel};
-use crate::scene::{Material, RenderSettings, Scene};
+use crate::scene::{Material, RenderSettings, Scene, Shading};
 use crate::validate::{self, SceneError};
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
@@ -704,6 +717,13 @@ fn render_frame(
         triangles,
         chunks,
     };
+    // What shading reads at the triangles' corners, for the rasterizer to ask for ahead.
+    let attributes: raster::Attributes = match ctx.settings.shading {
+        Shading::Flat => [&[], &[]],
+        Shading::Gouraud if ctx.settings.two_sided => [&vertices.color_front, &vertices.color_back],
+        Shading::Gouraud => [&vertices.color_front, &[]],
+        Shading::Phong => [&vertices.eye_position, &vertices.eye_normal],
+    };
     let shaded: usize = (0..viewport.n_tiles())
         .into_par_iter()
         .map(|tile| {
@@ -726,7 +746,14 @@ fn render_frame(
             }
             let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
             let buf = &mut *guard;
-            raster::raster_tile(ctx.simd, chunks, tile, rect, buf, outputs.coverage);
+            raster::raster_tile(
+                ctx.simd,
+                chunks,
+                (tile, rect),
+                buf,
+                outputs.coverage,
+                attributes,
+            );
             shade::shade_tile(&inputs, rect, buf, &target, outputs);
             // Counted in u32, which vectorises (a usize count does not, on baseline x86-64).
             buf.id

@@ -12,6 +12,7 @@
 
 use super::SimdLevel;
 use super::setup::{Chunk, ONE, SUBPIXEL_BITS, TILE};
+use glam::Vec3;
 
 /// The visibility buffer's value for "no triangle".
 pub(crate) const NO_TRIANGLE: u32 = u32::MAX;
@@ -46,29 +47,34 @@ impl TileBuffers {
 /// The pixel rectangle of a tile, inclusive: `[x0, y0, x1, y1]`.
 pub(crate) type Rect = [i32; 4];
 
+/// Per-vertex attributes that shading will read at the corners of the tile's triangles: the
+/// rasterizer asks for them a few triangles ahead, so that shading finds them in the caches
+/// (an empty slice: none).
+pub(crate) type Attributes<'a> = [&'a [Vec3]; 2];
+
 /// Rasterizes every triangle binned to `tile` (whose pixels are `rect`) into `buf`, compiled
 /// for SIMD level `level`. Integer edge tests and the same `f32` operations per pixel on every
 /// level, so the result never depends on it.
 pub(crate) fn raster_tile(
     level: SimdLevel,
     chunks: &[Chunk],
-    tile: usize,
-    rect: Rect,
+    (tile, rect): (usize, Rect),
     buf: &mut TileBuffers,
     count_coverage: bool,
+    attributes: Attributes,
 ) {
     match level {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { raster_tile_avx512(chunks, tile, rect, buf, count_coverage) }
+            unsafe { raster_tile_avx512(chunks, tile, rect, buf, count_coverage, attributes) }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2 => {
             // Safety: as above.
-            unsafe { raster_tile_avx2(chunks, tile, rect, buf, count_coverage) }
+            unsafe { raster_tile_avx2(chunks, tile, rect, buf, count_coverage, attributes) }
         }
-        _ => raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage),
+        _ => raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage, attributes),
     }
 }
 
@@ -79,9 +85,10 @@ simd_fns! {
         rect: Rect,
         buf: &mut TileBuffers,
         count_coverage: bool,
+        attributes: Attributes,
     ) {
-        avx2: raster_tile_with::<true>(chunks, tile, rect, buf, count_coverage),
-        avx512: raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage),
+        avx2: raster_tile_with::<true>(chunks, tile, rect, buf, count_coverage, attributes),
+        avx512: raster_tile_with::<false>(chunks, tile, rect, buf, count_coverage, attributes),
     }
 }
 
@@ -94,6 +101,7 @@ fn raster_tile_with<const AVX2: bool>(
     rect: Rect,
     buf: &mut TileBuffers,
     count_coverage: bool,
+    attributes: Attributes,
 ) {
     buf.depth.fill(f32::INFINITY);
     buf.id.fill(NO_TRIANGLE);
@@ -107,6 +115,21 @@ fn raster_tile_with<const AVX2: bool>(
             // ask for one a few places ahead, so that its load overlaps this one's work.
             if let Some(&ahead) = bin.get(i + PREFETCH_AHEAD) {
                 prefetch(&chunk.tris[ahead as usize]);
+            }
+            // And the corners' attributes of one half as far ahead, whose record that asked
+            // for a while ago: on a mesh whose neighbouring triangles are far apart in memory
+            // they would miss the caches in shading.
+            if let Some(&ahead) = bin.get(i + PREFETCH_AHEAD / 2) {
+                let corners = chunk.tris[ahead as usize].corners;
+                for attribute in attributes {
+                    if !attribute.is_empty() {
+                        for c in corners {
+                            super::prefetch_line(
+                                attribute.as_ptr().wrapping_add(c as usize).cast(),
+                            );
+                        }
+                    }
+                }
             }
             let tri = &chunk.tris[local as usize];
             let id = (chunk_index as u32) << 16 | local as u32;
@@ -346,22 +369,12 @@ const _: () = assert!(SPAN_MIN <= WINDOW);
 /// How many triangles ahead [`raster_tile`] prefetches.
 const PREFETCH_AHEAD: usize = 8;
 
-/// Asks the CPU to bring `t` (the cache lines of its first 128 bytes) towards the caches;
-/// nothing on other architectures.
+/// Asks the CPU to bring `t` (the cache lines of its first 128 bytes) towards the caches.
 #[inline(always)]
 fn prefetch<T>(t: &T) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = (t as *const T).cast::<i8>();
-        // Safety: prefetching has no effect on memory; the addresses are those of `t`.
-        unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(p);
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = t;
+    let p = (t as *const T).cast::<u8>();
+    super::prefetch_line(p);
+    super::prefetch_line(p.wrapping_add(64));
 }
 
 /// Rows at most this wide test each pixel; wider ones solve for their covered span.

@@ -898,10 +898,10 @@ mod tests {
                 raster_tile(
                     level,
                     std::slice::from_ref(chunk),
-                    tile,
-                    rect,
+                    (tile, rect),
                     &mut buf,
                     true,
+                    [&[], &[]],
                 );
                 let depth = buf.depth.iter().map(|d| d.to_bits()).collect();
                 (depth, buf.id, buf.coverage)
