@@ -388,7 +388,7 @@ pub(crate) fn setup_chunk(
             }
         }
     }
-    sort_bins(viewport.n_tiles(), &mut out.pairs, &mut out.bins);
+    sort_bins(viewport.n_tiles(), &out.pairs, &mut out.bins);
 }
 
 /// A vertex after the perspective divide and the viewport transform, snapped. `repr(C)`: the
@@ -613,11 +613,25 @@ fn bin_triangle(tri: &TriSetup, viewport: &Viewport, local: u16, pairs: &mut Vec
 }
 
 /// Counting sort of `(tile, local)` pairs into per-tile lists, stable in submission order.
-fn sort_bins(n_tiles: usize, pairs: &mut [(u32, u16)], bins: &mut Bins) {
+///
+/// Both passes go a run of pairs in one tile at a time, with the tile's count or place in a
+/// register: consecutive triangles mostly share a tile, and updating one counter in memory
+/// pair after pair makes each update wait for the store before it.
+fn sort_bins(n_tiles: usize, pairs: &[(u32, u16)], bins: &mut Bins) {
     bins.offsets.clear();
     bins.offsets.resize(n_tiles + 1, 0);
-    for &(tile, _) in pairs.iter() {
-        bins.offsets[tile as usize + 1] += 1;
+    let runs = || {
+        let mut rest = pairs;
+        std::iter::from_fn(move || {
+            let &(tile, _) = rest.first()?;
+            let len = rest.iter().position(|p| p.0 != tile).unwrap_or(rest.len());
+            let (run, tail) = rest.split_at(len);
+            rest = tail;
+            Some((tile as usize, run))
+        })
+    };
+    for (tile, run) in runs() {
+        bins.offsets[tile + 1] += run.len() as u32;
     }
     for t in 0..n_tiles {
         bins.offsets[t + 1] += bins.offsets[t];
@@ -626,10 +640,12 @@ fn sort_bins(n_tiles: usize, pairs: &mut [(u32, u16)], bins: &mut Bins) {
     bins.items.resize(pairs.len(), 0);
     bins.cursor.clear();
     bins.cursor.extend_from_slice(&bins.offsets[..n_tiles]);
-    for &(tile, local) in pairs.iter() {
-        let slot = &mut bins.cursor[tile as usize];
-        bins.items[*slot as usize] = local;
-        *slot += 1;
+    for (tile, run) in runs() {
+        let start = bins.cursor[tile] as usize;
+        for (item, &(_, local)) in bins.items[start..start + run.len()].iter_mut().zip(run) {
+            *item = local;
+        }
+        bins.cursor[tile] += run.len() as u32;
     }
 }
 
@@ -1014,6 +1030,32 @@ mod tests {
                 raster(level) == scalar,
                 "{level:?} differs from the scalar rasterizer"
             );
+        }
+    }
+
+    #[test]
+    fn bins_are_the_pairs_stably_sorted_by_tile() {
+        let mut rng = crate::test_rng::Rng(99);
+        let mut bins = Bins::default();
+        for round in 0..50 {
+            let n_tiles = 1 + round % 7;
+            // Runs of one tile of random lengths, as consecutive triangles give.
+            let mut pairs = Vec::new();
+            while pairs.len() < 40 * round {
+                let tile = rng.below(n_tiles as u64) as u32;
+                for _ in 0..1 + rng.below(5) {
+                    pairs.push((tile, pairs.len() as u16));
+                }
+            }
+            sort_bins(n_tiles, &pairs, &mut bins);
+            for tile in 0..n_tiles {
+                let expected: Vec<u16> = pairs
+                    .iter()
+                    .filter(|p| p.0 as usize == tile)
+                    .map(|p| p.1)
+                    .collect();
+                assert_eq!(bins.tile(tile), &expected[..], "round {round} tile {tile}");
+            }
         }
     }
 
