@@ -298,8 +298,11 @@ def test_jupyter_pillow_and_matplotlib(scenes, tmp_path):
 
 def test_render_releases_the_gil():
     """A ticker thread sleeping 1 ms at a time keeps ticking while renders run. With the GIL
-    held during a render it could tick at most about once per render."""
-    scene = litpipe.Scene.from_mesh(litpipe.Mesh.primitive("teapot", tessellation=24), width=800, height=600)
+    held during a render it could tick at most about once per render. The renders are big
+    enough (about 10 ms each here) that a free ticker ticks several times during each: with
+    800 x 600 renders of 3 ms and a 1 ms sleep that lasts 1.07 ms, three ticks per render
+    was more than the ticker could manage, GIL or not."""
+    scene = litpipe.Scene.from_mesh(litpipe.Mesh.primitive("teapot", tessellation=24), width=1600, height=1200)
     ticks = 0
     stop = threading.Event()
 
@@ -323,7 +326,8 @@ def test_render_releases_the_gil():
     finally:
         stop.set()
         t.join()
-    assert during >= max(3 * renders, 40), (during, renders)
+    # Held, the GIL would allow about `renders` ticks; released, one per 1-1.1 ms.
+    assert during >= max(2 * renders + 10, 40), (during, renders)
 
 
 def test_renders_from_threads_agree():
