@@ -116,9 +116,9 @@ fn raster_tile_with<const AVX2: bool>(
             if let Some(&ahead) = bin.get(i + PREFETCH_AHEAD) {
                 prefetch(&chunk.tris[ahead as usize]);
             }
-            // And the corners' attributes of one half as far ahead, whose record that asked
-            // for a while ago: on a mesh whose neighbouring triangles are far apart in memory
-            // they would miss the caches in shading.
+            // And the attributes at the corners of the triangle half as far ahead, whose
+            // record the line above asked for four triangles ago: on a mesh whose
+            // neighbouring triangles are far apart in memory shading would miss them.
             if let Some(&ahead) = bin.get(i + PREFETCH_AHEAD / 2) {
                 let corners = chunk.tris[ahead as usize].corners;
                 for attribute in attributes {

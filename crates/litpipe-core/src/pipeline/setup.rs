@@ -621,14 +621,9 @@ fn sort_bins(n_tiles: usize, pairs: &[(u32, u16)], bins: &mut Bins) {
     bins.offsets.clear();
     bins.offsets.resize(n_tiles + 1, 0);
     let runs = || {
-        let mut rest = pairs;
-        std::iter::from_fn(move || {
-            let &(tile, _) = rest.first()?;
-            let len = rest.iter().position(|p| p.0 != tile).unwrap_or(rest.len());
-            let (run, tail) = rest.split_at(len);
-            rest = tail;
-            Some((tile as usize, run))
-        })
+        pairs
+            .chunk_by(|a, b| a.0 == b.0)
+            .map(|run| (run[0].0 as usize, run))
     };
     for (tile, run) in runs() {
         bins.offsets[tile + 1] += run.len() as u32;
