@@ -138,3 +138,36 @@ fn asking_for_a_missing_light_is_an_error() {
         "there is no light 2 to show: the scene has 2 lights (counted from 0)"
     );
 }
+
+#[test]
+fn gouraud_positions_and_normals_are_phongs() {
+    // Gouraud transforms only the normals of the vertices that kept triangles use (after
+    // setup); Phong transforms every vertex's before it. Both interpolate the same vertex
+    // normals, so where one shows a normal the other shows the same bits, on a sphere whose
+    // far side is culled in whole clusters and whose silhouette is cut by the image's edge.
+    let mut s = lit_scene(Shading::Phong);
+    s.objects[0].mesh = smooth_sphere(1.0, 64, 32).into();
+    s.objects[0].transform.translate = Vec3::new(0.6, 0.0, 0.0);
+    let outputs = Outputs {
+        position: true,
+        normal: true,
+        ..Outputs::default()
+    };
+    let phong = render(&s, 2, outputs);
+    s.render.shading = Shading::Gouraud;
+    let gouraud = render(&s, 2, outputs);
+    let normals = phong.normal.as_ref().unwrap();
+    let covered = normals
+        .chunks(3)
+        .filter(|n| n.iter().any(|&v| v != 0.0))
+        .count();
+    assert!(covered > 2000, "{covered} pixels show the sphere");
+    for (name, g, p) in [
+        ("normal", &gouraud.normal, &phong.normal),
+        ("position", &gouraud.position, &phong.position),
+    ] {
+        let (g, p) = (g.as_ref().unwrap(), p.as_ref().unwrap());
+        let first = (0..p.len()).find(|&i| g[i].to_bits() != p[i].to_bits());
+        assert_eq!(first, None, "{name} value {first:?} differs");
+    }
+}

@@ -88,6 +88,8 @@ pub(crate) struct ObjectInfo {
     /// ([`crate::mesh::Cluster::faces_away`]): its position with `w = 1`, or for an
     /// orthographic camera the direction towards it with `w = 0`.
     pub eye: Vec4,
+    /// The normals' transform to eye space (the inverse transpose up to a positive factor).
+    pub normal_from_model: Mat3,
 }
 
 impl ObjectInfo {
@@ -186,6 +188,7 @@ pub(crate) fn run(
             triangle_base: triangle_base as u32,
             clip_from_model,
             eye: eye_from_model.inverse() * eye_in_eye_space,
+            normal_from_model,
         };
         objects.push(info);
         let material = &ctx.materials[object_index];
@@ -213,7 +216,10 @@ pub(crate) fn run(
                 };
                 transform_positions(ctx.simd, &t, positions, out);
             });
-        if with_normals {
+        // Gouraud's normals, like its colours, wait for setup and are transformed only where a
+        // triangle needs them (`light_needed`), unless term images need every vertex's.
+        let normals_later = gouraud && !ctx.terms;
+        if with_normals && !normals_later {
             vertices.eye_normal[range.clone()]
                 .par_chunks_mut(VERTEX_CHUNK)
                 .enumerate()
@@ -733,11 +739,12 @@ fn normals_lanes<const N: usize>(m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
     }
 }
 
-/// Gouraud: lights the vertices that a triangle which survived setup uses (setup marks their
-/// blocks with [`VertexStream::mark_needed`]), in blocks of [`LIT_BLOCK`], many at a time.
-/// Culled triangles' vertices are never read: on the 1M-triangle benchmark sphere, 72% of
-/// the blocks are skipped. A vertex's colour does not depend on which others are lit, so the
-/// image is the same as lighting all of them.
+/// Gouraud: transforms the normals of (unless `run` already did, for term images) and lights
+/// the vertices that a triangle which survived setup uses (setup marks their blocks with
+/// [`VertexStream::mark_needed`]), in blocks of [`LIT_BLOCK`], many at a time. Culled
+/// triangles' vertices are never read: on the 1M-triangle benchmark sphere, 72% of the blocks
+/// are skipped, on the 1M bunny 58%. A vertex's normal and colour do not depend on which
+/// others are transformed and lit, so the image is the same as for all of them.
 pub(crate) fn light_needed(
     scene: &Scene,
     ctx: &FrameContext,
@@ -748,50 +755,76 @@ pub(crate) fn light_needed(
         return;
     }
     let two_sided = ctx.settings.two_sided;
+    let VertexStream {
+        eye_position: eye_p,
+        eye_normal,
+        color_front,
+        color_back,
+        needed,
+        ..
+    } = vertices;
     for (object_index, info) in objects.iter().enumerate() {
         let base = info.vertex_base as usize;
-        let range = base..base + scene.objects[object_index].mesh.positions().len();
+        let mesh = &scene.objects[object_index].mesh;
+        let range = base..base + mesh.positions().len();
         let material = &ctx.materials[info.material as usize];
-        let (eye_p, eye_n) = (&vertices.eye_position, &vertices.eye_normal);
-        let needed = &vertices.needed;
-        let light = |out: &mut [Vec3], sign: f32| {
-            out[range.clone()]
-                .par_chunks_mut(VERTEX_CHUNK)
-                .enumerate()
-                .for_each(|(chunk, out)| {
-                    let start = base + chunk * VERTEX_CHUNK;
-                    // Each run of needed blocks, clipped to the chunk, in one call.
-                    let mut k = 0;
-                    while k < out.len() {
-                        let block = |k: usize| (start + k) / LIT_BLOCK;
-                        let next_block =
-                            |k: usize| ((block(k) + 1) * LIT_BLOCK - start).min(out.len());
-                        if !needed[block(k)].load(Ordering::Relaxed) {
-                            k = next_block(k);
-                            continue;
-                        }
-                        let mut end = next_block(k);
-                        while end < out.len() && needed[block(end)].load(Ordering::Relaxed) {
-                            end = next_block(end);
-                        }
-                        let (a, b) = (start + k, start + end);
-                        batch::illuminate_points(
-                            ctx,
-                            material,
-                            &eye_p[a..b],
-                            &eye_n[a..b],
-                            sign,
-                            &mut out[k..end],
-                        );
-                        k = end;
+        // The needed normals first (term images had `run` transform them all).
+        if !ctx.terms {
+            for_needed_runs(
+                &mut eye_normal[range.clone()],
+                base,
+                needed,
+                |a, b, out| match mesh.normals().get(a - base..b - base) {
+                    Some(normals) => {
+                        eye_normals(ctx.simd, &info.normal_from_model, normals, out);
                     }
-                });
+                    None => out.fill(Vec3::ZERO),
+                },
+            );
+        }
+        let eye_n = &*eye_normal;
+        let light = |out: &mut [Vec3], sign: f32| {
+            for_needed_runs(&mut out[range.clone()], base, needed, |a, b, out| {
+                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], sign, out);
+            });
         };
-        light(&mut vertices.color_front, 1.0);
+        light(color_front, 1.0);
         if two_sided {
-            light(&mut vertices.color_back, -1.0);
+            light(color_back, -1.0);
         }
     }
+}
+
+/// Calls `f(a, b, &mut out[a - base..b - base])` for each run `a..b` of vertices in blocks
+/// marked needed, `out` being the vertices `base..` of a per-vertex array, on every thread in
+/// chunks of [`VERTEX_CHUNK`].
+fn for_needed_runs(
+    out: &mut [Vec3],
+    base: usize,
+    needed: &[AtomicBool],
+    f: impl Fn(usize, usize, &mut [Vec3]) + Sync,
+) {
+    out.par_chunks_mut(VERTEX_CHUNK)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            let start = base + chunk * VERTEX_CHUNK;
+            // Each run of needed blocks, clipped to the chunk, in one call.
+            let mut k = 0;
+            while k < out.len() {
+                let block = |k: usize| (start + k) / LIT_BLOCK;
+                let next_block = |k: usize| ((block(k) + 1) * LIT_BLOCK - start).min(out.len());
+                if !needed[block(k)].load(Ordering::Relaxed) {
+                    k = next_block(k);
+                    continue;
+                }
+                let mut end = next_block(k);
+                while end < out.len() && needed[block(end)].load(Ordering::Relaxed) {
+                    end = next_block(end);
+                }
+                f(start + k, start + end, &mut out[k..end]);
+                k = end;
+            }
+        });
 }
 
 #[cfg(test)]
@@ -892,6 +925,7 @@ mod tests {
             triangle_base: 0,
             clip_from_model: clip,
             eye: Vec4::W,
+            normal_from_model: Mat3::IDENTITY,
         };
         let xs = [4.0, 0.0, 1.0, -1.0, 0.5, 8.0, -0.0, 1e-30];
         let positions: Vec<Vec3> = (0..16)
@@ -977,6 +1011,7 @@ mod tests {
             triangle_base: 0,
             clip_from_model: camera.clip_from_eye(640.0 / 360.0) * eye_from_model,
             eye: Vec4::W,
+            normal_from_model: Mat3::IDENTITY,
         };
         // Around the camera: inside the view, behind the eye, beyond the guard band, at the
         // eye itself (w = 0), and not finite; 203 of them (not a multiple of 8).
