@@ -289,6 +289,45 @@ fn images_are_identical_for_every_thread_count() {
 }
 
 #[test]
+fn meshes_denser_than_the_pixels_shade_alike_on_every_simd_level() {
+    use litpipe::{Renderer, SimdLevel};
+    // Triangles far below a pixel (where the shading passes drop their triangle cache) over
+    // whole tiles, beside a coarse sphere (where they keep it), under a perspective camera.
+    let mut dense = object(smooth_sphere(1.0, 400, 200), shiny());
+    dense.transform.translate = Vec3::new(-0.4, 0.0, 0.0);
+    let mut coarse = object(smooth_sphere(0.4, 16, 8), shiny());
+    coarse.transform.translate = Vec3::new(1.0, 0.0, 0.5);
+    let camera = perspective_camera(Vec3::new(0.0, 0.2, 3.0), Vec3::ZERO, 50.0, 0.5, 20.0);
+    for shading in [Shading::Gouraud, Shading::Phong] {
+        let mut r = settings(200, 150, shading);
+        r.cull = Cull::Back;
+        let s = scene(
+            r,
+            camera,
+            vec![dense.clone(), coarse.clone()],
+            point_and_directional(),
+            Vec3::splat(0.2),
+        );
+        let reference = Renderer::with_simd(2, SimdLevel::Scalar)
+            .unwrap()
+            .render(&s)
+            .unwrap();
+        assert!(reference.stats.pixels_shaded > 3000);
+        assert!(2 * reference.stats.triangles_rasterized > reference.stats.pixels_shaded);
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            let frame = Renderer::with_simd(2, level).unwrap().render(&s).unwrap();
+            let differing = (frame.color.iter().zip(&reference.color))
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(
+                differing, 0,
+                "bytes that differ at {level:?} with {shading:?}"
+            );
+        }
+    }
+}
+
+#[test]
 fn images_are_identical_on_every_simd_level() {
     use litpipe::{Renderer, SimdLevel};
     // Two objects with different materials (so groups of eight mix materials), every light

@@ -25,6 +25,8 @@ pub(crate) struct TileBuffers {
     pub id: Vec<u32>,
     /// How many triangles covered each pixel centre, before the depth test.
     pub coverage: Vec<u32>,
+    /// How many triangles the tile's bins held.
+    pub binned: usize,
     /// The visible pixels' geometry or colours, for Phong and Gouraud shading many pixels at a
     /// time.
     pub gbuffer: super::shade::GBuffer,
@@ -39,6 +41,7 @@ impl TileBuffers {
             depth: vec![f32::INFINITY; n + WINDOW],
             id: vec![NO_TRIANGLE; n + WINDOW],
             coverage: vec![0; n],
+            binned: 0,
             gbuffer: super::shade::GBuffer::new(),
         }
     }
@@ -63,6 +66,7 @@ pub(crate) fn raster_tile(
     count_coverage: bool,
     attributes: Attributes,
 ) {
+    buf.binned = chunks.iter().map(|c| c.bins.tile(tile).len()).sum();
     match level {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {

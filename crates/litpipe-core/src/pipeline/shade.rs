@@ -722,6 +722,40 @@ fn cached<T>(cache: &mut [(u32, T)], id: u32, make: impl FnOnce() -> T) -> &T {
     &slot.1
 }
 
+/// Runs at the start of a tile that [`cache_pays`] looks at.
+const CACHE_SAMPLE: usize = 128;
+
+/// Whether the triangle cache of [`gouraud_pass`] and [`geometry_pass`] pays in this tile: a
+/// triangle's pixels lie on several rows, with other triangles' in between, and a
+/// direct-mapped cache by id keeps its constants for its next row. Where most triangles
+/// cover a pixel or two of one row it rarely holds the one asked for (13% of the runs on the
+/// 1M bunny, against 34% on the regular 1M sphere and 75% at 100k), and filling it costs more
+/// than making the constants again: the pass then goes without it, the constants staying in
+/// registers (bunny Gouraud -3%, Phong -2.5% at 1 thread). It is kept in a tile of larger
+/// triangles (more than four of its pixels per triangle binned to it, as on the 1k to 100k
+/// spheres: without it there the 10k sphere was 14-23% slower) without looking further, and
+/// elsewhere if at least a quarter of the tile's first [`CACHE_SAMPLE`] runs would have found
+/// their triangle (a second walk over those runs, which cost the 1k sphere 15% when every
+/// tile took it). The values are the same either way.
+#[inline(always)]
+fn cache_pays(rect: Rect, ids: &[u32], binned: usize) -> bool {
+    let pixels = (rect[2] - rect[0] + 1) as usize * (rect[3] - rect[1] + 1) as usize;
+    if 4 * binned <= pixels {
+        return true;
+    }
+    let mut tags = [NO_TRIANGLE; CACHE];
+    let (mut runs, mut hits) = (0, 0);
+    for (id, ..) in Runs::new(rect, ids).take(CACHE_SAMPLE) {
+        if id != NO_TRIANGLE {
+            let tag = &mut tags[id as usize % CACHE];
+            hits += u32::from(*tag == id);
+            *tag = id;
+            runs += 1;
+        }
+    }
+    4 * hits >= runs
+}
+
 /// The background colour's bytes, packed as `r | g << 8 | b << 16`.
 fn packed_background(ctx: &FrameContext) -> u32 {
     let [r, g, b] = super::output::encode(ctx.settings.background, ctx.settings.encoding);
@@ -789,7 +823,7 @@ fn shade_tile_lanes(inputs: &ShadeInputs, rect: Rect, buf: &mut TileBuffers, tar
     let ctx = inputs.ctx;
     let gb = &mut buf.gbuffer;
     // Pass 1: geometry of the visible pixels.
-    let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, gb);
+    let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, buf.binned, gb);
     // Pad the last group with copies of the last pixel.
     if count > 0 {
         for i in count..count.next_multiple_of(GROUP) {
@@ -829,14 +863,14 @@ fn shade_tile_gouraud_lanes(
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { gouraud_pass_avx512(inputs, rect, &buf.id, gb) }
+            unsafe { gouraud_pass_avx512(inputs, rect, &buf.id, buf.binned, gb) }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2 => {
             // Safety: as above.
-            unsafe { gouraud_pass_avx2(inputs, rect, &buf.id, gb) }
+            unsafe { gouraud_pass_avx2(inputs, rect, &buf.id, buf.binned, gb) }
         }
-        _ => gouraud_pass::<Lanes<8>, 8>(inputs, rect, &buf.id, gb),
+        _ => gouraud_pass::<Lanes<8>, 8>(inputs, rect, &buf.id, buf.binned, gb),
     }
     write_rows(rect, &gb.rgb, target);
 }
@@ -846,10 +880,11 @@ simd_fns! {
         inputs: &ShadeInputs,
         rect: Rect,
         ids: &[u32],
+        binned: usize,
         gb: &mut GBuffer,
     ) {
-        avx2: gouraud_pass::<Avx2x16, 16>(inputs, rect, ids, gb),
-        avx512: gouraud_pass::<Lanes<16>, 16>(inputs, rect, ids, gb),
+        avx2: gouraud_pass::<Avx2x16, 16>(inputs, rect, ids, binned, gb),
+        avx512: gouraud_pass::<Lanes<16>, 16>(inputs, rect, ids, binned, gb),
     }
 }
 
@@ -862,6 +897,22 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
+    binned: usize,
+    gb: &mut GBuffer,
+) {
+    if cache_pays(rect, ids, binned) {
+        gouraud_runs::<W, N, true>(inputs, rect, ids, gb)
+    } else {
+        gouraud_runs::<W, N, false>(inputs, rect, ids, gb)
+    }
+}
+
+/// [`gouraud_pass`] with the triangle cache or without it (`CACHED`, [`cache_pays`]).
+#[inline(always)]
+fn gouraud_runs<W: Wide<N>, const N: usize, const CACHED: bool>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
     gb: &mut GBuffer,
 ) {
     const { assert!(N <= GROUP, "the tile's bytes are padded for GROUP lanes") };
@@ -870,7 +921,9 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
     let encoding = ctx.settings.encoding;
     // As in `geometry_pass`: a direct-mapped cache of triangles' constants, by id.
     let mut cache = std::mem::take(&mut gb.colors);
-    cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    if CACHED {
+        cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    }
     let lane_offsets = W::from_array(lane_numbers());
     let packed_background = packed_background(ctx);
     gb.stage.len = 0;
@@ -879,10 +932,17 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
             gb.rgb[at..at + run].fill(packed_background);
             continue;
         }
-        let t = cached(&mut cache, id, || {
+        let make = || {
             let (chunk, tri) = inputs.lookup(id);
             TriColors::new(inputs, chunk, tri)
-        });
+        };
+        let made;
+        let t = if CACHED {
+            cached(&mut cache, id, make)
+        } else {
+            made = make();
+            &made
+        };
         let (dx0, dy) = t.planes.offsets(x, y);
         if run >= DIRECT_RUN {
             let lanes = t.planes.splat::<W>();
@@ -956,20 +1016,21 @@ fn geometry_dispatch(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
+    binned: usize,
     gb: &mut GBuffer,
 ) -> usize {
     match level {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { geometry_pass_avx512(inputs, rect, ids, gb) }
+            unsafe { geometry_pass_avx512(inputs, rect, ids, binned, gb) }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2 => {
             // Safety: as above.
-            unsafe { geometry_pass_avx2(inputs, rect, ids, gb) }
+            unsafe { geometry_pass_avx2(inputs, rect, ids, binned, gb) }
         }
-        _ => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4>(inputs, rect, ids, gb),
+        _ => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4>(inputs, rect, ids, binned, gb),
     }
 }
 
@@ -978,10 +1039,11 @@ simd_fns! {
         inputs: &ShadeInputs,
         rect: Rect,
         ids: &[u32],
+        binned: usize,
         gb: &mut GBuffer,
     ) -> usize {
-        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8>(inputs, rect, ids, gb),
-        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8>(inputs, rect, ids, gb),
+        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8>(inputs, rect, ids, binned, gb),
+        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8>(inputs, rect, ids, binned, gb),
     }
 }
 
@@ -1008,16 +1070,32 @@ fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
+    binned: usize,
+    gb: &mut GBuffer,
+) -> usize {
+    if cache_pays(rect, ids, binned) {
+        geometry_runs::<W, H, N, M, true>(inputs, rect, ids, gb)
+    } else {
+        geometry_runs::<W, H, N, M, false>(inputs, rect, ids, gb)
+    }
+}
+
+/// [`geometry_pass`] with the triangle cache or without it (`CACHED`, [`cache_pays`]).
+#[inline(always)]
+fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const CACHED: bool>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
     gb: &mut GBuffer,
 ) -> usize {
     let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
     let mut count = 0;
-    // A triangle's pixels lie on several rows, with other triangles' in between: a
-    // direct-mapped cache by id keeps each triangle's constants for its next row.
-    // Taken out of the G-buffer (no allocation) so that an entry can be borrowed while the
-    // G-buffer is written.
+    // A direct-mapped cache of triangles' constants by id ([`cache_pays`]), taken out of the
+    // G-buffer (no allocation) so that an entry can be borrowed while the G-buffer is written.
     let mut cache = std::mem::take(&mut gb.cache);
-    cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    if CACHED {
+        cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    }
     let lane_offsets = W::from_array(lane_numbers());
     let packed_background = packed_background(inputs.ctx);
     gb.stage.len = 0;
@@ -1027,13 +1105,20 @@ fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
             gb.rgb[at..at + run].fill(packed_background);
             continue;
         }
-        let &(ref g, material) = cached(&mut cache, id, || {
+        let make = || {
             let (chunk, tri) = inputs.lookup(id);
             (
                 TriGeometry::new(inputs, chunk, tri),
                 material_of(inputs, tri),
             )
-        });
+        };
+        let made;
+        let &(ref g, material) = if CACHED {
+            cached(&mut cache, id, make)
+        } else {
+            made = make();
+            &made
+        };
         let (dx0, dy) = g.planes.offsets(x, y);
         if run >= DIRECT_RUN {
             // Whole groups of `N`, then the rest in one group of `N`, or of `M` if it fits.
@@ -1490,6 +1575,24 @@ mod tests {
             let got: Vec<_> = Runs::new(rect, &ids).collect();
             assert_eq!(got, want, "{w} x {h}");
         }
+    }
+
+    #[test]
+    fn the_cache_is_used_where_runs_find_their_triangle() {
+        let t = TILE as usize;
+        let rect = [0, 0, t as i32 - 1, t as i32 - 1];
+        // Every pixel its own triangle: no run finds its triangle again.
+        let unique: Vec<u32> = (0..(t * t + 16) as u32).collect();
+        // Triangles four pixels wide and two rows tall: every second row's runs find theirs.
+        let pairs: Vec<u32> = (0..t * t + 16)
+            .map(|i| ((i / t / 2) * t + i % t / 4) as u32)
+            .collect();
+        let dense = t * t;
+        assert!(!cache_pays(rect, &unique, dense));
+        assert!(cache_pays(rect, &pairs, dense));
+        // Few triangles for the tile's pixels: larger triangles, the cache without looking.
+        assert!(cache_pays(rect, &unique, t * t / 4));
+        assert!(!cache_pays(rect, &unique, t * t / 4 + 1));
     }
 
     #[test]
