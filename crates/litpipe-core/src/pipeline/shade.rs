@@ -114,13 +114,18 @@ impl WeightPlanes {
         let origin = [x0, y0];
         let scale = tri.inv_area2 as f64;
         let at = |e: &super::setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
-        let step = |d: i32| (d as f64 * super::setup::ONE as f64 * scale) as f32;
+        // A pixel's step, `(256 d) scale`, as `d (256 scale)`: both products are exact
+        // scalings by 2^8 of `d scale`, so the two round alike, and the six steps go as one
+        // multiplication per lane.
+        let pixel_scale = scale * super::setup::ONE as f64;
         let [e0, e1, e2] = &tri.edges;
+        let steps = [e0.a, e1.a, e2.a, e0.b, e1.b, e2.b, 0, 0];
+        let [ax, bx, cx, ay, by, cy, ..] = steps.map(|d| (d as f64 * pixel_scale) as f32);
         WeightPlanes {
             origin,
             l0: Vec3::new(at(e0), at(e1), at(e2)),
-            ldx: Vec3::new(step(e0.a), step(e1.a), step(e2.a)),
-            ldy: Vec3::new(step(e0.b), step(e1.b), step(e2.b)),
+            ldx: Vec3::new(ax, bx, cx),
+            ldy: Vec3::new(ay, by, cy),
             inv_w: Vec3::from_array(tri.inv_w),
             perspective: interpolation == Interpolation::Perspective,
         }
@@ -1574,6 +1579,25 @@ mod tests {
             }
             let got: Vec<_> = Runs::new(rect, &ids).collect();
             assert_eq!(got, want, "{w} x {h}");
+        }
+    }
+
+    #[test]
+    fn a_pixel_step_scales_alike_before_or_after_the_product() {
+        // `WeightPlanes::new` takes `(256 d) s` as `d (256 s)`: exact scalings by 2^8 of the
+        // same product, for every edge step inside the guard band and every area.
+        let mut rng = crate::test_rng::Rng(11);
+        let one = super::super::setup::ONE as f64;
+        for _ in 0..100_000 {
+            let d = rng.below(1 << 25) as i32 - (1 << 24);
+            let bits = rng.below(48);
+            let area2 = 1 + rng.below(1 << bits) as i64;
+            let s = (1.0 / area2 as f64) as f32 as f64;
+            assert_eq!(
+                ((d as f64 * one * s) as f32).to_bits(),
+                ((d as f64 * (s * one)) as f32).to_bits(),
+                "d {d}, area {area2}"
+            );
         }
     }
 
