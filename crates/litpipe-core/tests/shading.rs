@@ -298,9 +298,21 @@ fn meshes_denser_than_the_pixels_shade_alike_on_every_simd_level() {
     let mut coarse = object(smooth_sphere(0.4, 16, 8), shiny());
     coarse.transform.translate = Vec3::new(1.0, 0.0, 0.5);
     let camera = perspective_camera(Vec3::new(0.0, 0.2, 3.0), Vec3::ZERO, 50.0, 0.5, 20.0);
-    for shading in [Shading::Gouraud, Shading::Phong] {
+    let cases = [
+        (
+            Shading::Gouraud,
+            Interpolation::Perspective,
+            Encoding::Linear,
+        ),
+        (Shading::Gouraud, Interpolation::Screen, Encoding::Linear),
+        (Shading::Gouraud, Interpolation::Perspective, Encoding::Srgb),
+        (Shading::Phong, Interpolation::Perspective, Encoding::Linear),
+    ];
+    for (shading, interpolation, encoding) in cases {
         let mut r = settings(200, 150, shading);
         r.cull = Cull::Back;
+        r.interpolation = interpolation;
+        r.encoding = encoding;
         let s = scene(
             r,
             camera,
@@ -321,7 +333,7 @@ fn meshes_denser_than_the_pixels_shade_alike_on_every_simd_level() {
                 .count();
             assert_eq!(
                 differing, 0,
-                "bytes that differ at {level:?} with {shading:?}"
+                "bytes that differ at {level:?} with {shading:?}, {interpolation:?}, {encoding:?}"
             );
         }
     }

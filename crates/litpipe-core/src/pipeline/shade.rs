@@ -130,6 +130,19 @@ impl WeightPlanes {
             perspective: interpolation == Interpolation::Perspective,
         }
     }
+
+    /// The weight planes over `w` at each corner (the weights themselves in screen space):
+    /// `l0 q, ldx q, ldy q`, whose blend with the corners' values gives the numerators' planes
+    /// and, blending 1s, the denominator's.
+    #[inline(always)]
+    fn over_w(&self) -> [Vec3; 3] {
+        let q = if self.perspective {
+            self.inv_w
+        } else {
+            Vec3::ONE
+        };
+        [self.l0 * q, self.ldx * q, self.ldy * q]
+    }
 }
 
 /// `K` attributes of a set-up triangle as planes over the pixel grid (Heckbert and Moreton
@@ -166,8 +179,7 @@ impl<const K: usize> Planes<K> {
         // blended with the corners' values four attributes at a time (`Vec4`, the same IEEE
         // operations per lane as `f32`): the `K` values and after them a 1, whose blend
         // `1 s.x + 1 s.y + 1 s.z` is exactly the denominator's `s.x + s.y + s.z`.
-        let q = if w.perspective { w.inv_w } else { Vec3::ONE };
-        let [s0, sdx, sdy] = [w.l0 * q, w.ldx * q, w.ldy * q];
+        let [s0, sdx, sdy] = w.over_w();
         // The `Vec4`s that hold the values and the 1.
         let used = (K + 4) / 4;
         let corner = |i: usize| -> [Vec4; BLEND] {
@@ -242,10 +254,16 @@ const BLEND: usize = 2;
 fn blend(v: &[[Vec4; BLEND]; 3], s: Vec3, used: usize) -> [f32; 4 * BLEND] {
     let mut out = [1.0; 4 * BLEND];
     for h in 0..used {
-        let b = v[0][h] * s.x + v[1][h] * s.y + v[2][h] * s.z;
+        let b = blend4([v[0][h], v[1][h], v[2][h]], s);
         out[4 * h..4 * h + 4].copy_from_slice(&b.to_array());
     }
     out
+}
+
+/// `v[0] s.x + v[1] s.y + v[2] s.z`, in that order: the corners' values blended.
+#[inline(always)]
+fn blend4(v: [Vec4; 3], s: Vec3) -> Vec4 {
+    v[0] * s.x + v[1] * s.y + v[2] * s.z
 }
 
 /// A triangle's attribute planes per lane (see [`Planes`]). Each lane may hold a different
@@ -396,34 +414,78 @@ impl WeightPlanes {
 }
 
 /// Gouraud: the unclamped vertex colours of a set-up triangle as attribute planes, for the
-/// colour-only path.
+/// colour-only path: [`Planes`] of red, green and blue with the denominator's plane in the
+/// fourth lane of each `Vec4`, so that a pixel's numerators and denominator are one register.
 #[derive(Clone, Copy)]
 struct TriColors {
-    planes: Planes<3>,
+    origin: [i32; 2],
+    /// Red, green, blue and the denominator at the origin, and their steps in x and y.
+    c0: Vec4,
+    cdx: Vec4,
+    cdy: Vec4,
+    perspective: bool,
 }
 
 impl TriColors {
     #[inline(always)]
     fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
         let c = Corners::of(chunk, tri).values(gouraud_colors(inputs, tri));
+        let w = WeightPlanes::new(tri, inputs.ctx.settings.interpolation);
+        // As `Planes::new` blends them: the colours, and a 1 for the denominator.
+        let v = c.map(|c| c.extend(1.0));
+        let [s0, sdx, sdy] = w.over_w();
         TriColors {
-            planes: Planes::new(
-                tri,
-                inputs.ctx.settings.interpolation,
-                c.map(|c| c.to_array()),
-            ),
+            origin: w.origin,
+            c0: blend4(v, s0),
+            cdx: blend4(v, sdx),
+            cdy: blend4(v, sdy),
+            perspective: w.perspective,
         }
     }
 
-    /// The unclamped colour at pixel `(x, y)`: [`LanePlanes::color`] with one lane, so that
-    /// the pixel-at-a-time and the many-lane paths give the same bits by construction.
+    /// Planes that no triangle has, for the cache's empty slots.
+    const UNUSED: Self = TriColors {
+        origin: [0, 0],
+        c0: Vec4::W,
+        cdx: Vec4::ZERO,
+        cdy: Vec4::ZERO,
+        perspective: false,
+    };
+
+    /// Pixel `(x, y)`'s offsets from the planes' origin.
+    #[inline(always)]
+    fn offsets(&self, x: i32, y: i32) -> (f32, f32) {
+        ((x - self.origin[0]) as f32, (y - self.origin[1]) as f32)
+    }
+
+    /// The numerators of red, green and blue and the denominator at offsets `dx, dy`: per lane
+    /// the operations of [`LanePlanes::at`].
+    #[inline(always)]
+    fn numerators(&self, dx: f32, dy: f32) -> Vec4 {
+        self.c0 + self.cdx * dx + self.cdy * dy
+    }
+
+    /// The planes in every lane, for runs of pixels `N` at a time.
+    #[inline(always)]
+    fn splat<R: Real>(&self) -> LanePlanes<R, 3> {
+        let rgb = |v: Vec4| [R::splat(v.x), R::splat(v.y), R::splat(v.z)];
+        LanePlanes {
+            c0: rgb(self.c0),
+            cdx: rgb(self.cdx),
+            cdy: rgb(self.cdy),
+            den: [self.c0.w, self.cdx.w, self.cdy.w].map(R::splat),
+        }
+    }
+
+    /// The unclamped colour at pixel `(x, y)`: [`LanePlanes::color`] in the lanes of one
+    /// `Vec4`, the same operations per lane, so the pixel-at-a-time and many-lane paths give
+    /// the same bits.
     #[inline]
     fn at(&self, x: i32, y: i32) -> Vec3 {
-        let (dx, dy) = self.planes.offsets(x, y);
-        self.planes
-            .splat::<f32>()
-            .color(dx, dy, self.planes.perspective)
-            .into()
+        let (dx, dy) = self.offsets(x, y);
+        let n = self.numerators(dx, dy);
+        let inv = if self.perspective { 1.0 / n.w } else { 1.0 };
+        n.truncate() * inv
     }
 }
 
@@ -744,8 +806,7 @@ const CACHE_SAMPLE: usize = 128;
 /// tile took it). The values are the same either way.
 #[inline(always)]
 fn cache_pays(rect: Rect, ids: &[u32], binned: usize) -> bool {
-    let pixels = (rect[2] - rect[0] + 1) as usize * (rect[3] - rect[1] + 1) as usize;
-    if 4 * binned <= pixels {
+    if !dense(rect, binned) {
         return true;
     }
     let mut tags = [NO_TRIANGLE; CACHE];
@@ -759,6 +820,14 @@ fn cache_pays(rect: Rect, ids: &[u32], binned: usize) -> bool {
         }
     }
     4 * hits >= runs
+}
+
+/// Whether the tile holds fewer than four of its pixels per triangle binned to it: mostly
+/// triangles of a pixel or two.
+#[inline(always)]
+fn dense(rect: Rect, binned: usize) -> bool {
+    let pixels = (rect[2] - rect[0] + 1) as usize * (rect[3] - rect[1] + 1) as usize;
+    4 * binned > pixels
 }
 
 /// The background colour's bytes, packed as `r | g << 8 | b << 16`.
@@ -905,10 +974,17 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
     binned: usize,
     gb: &mut GBuffer,
 ) {
-    if cache_pays(rect, ids, binned) {
-        gouraud_runs::<W, N, true>(inputs, rect, ids, gb)
+    // In a dense tile, runs of up to 7 pixels are staged; elsewhere only single pixels
+    // ([`WIDE_GOURAUD_RUN`]).
+    let wide = if dense(rect, binned) {
+        WIDE_GOURAUD_RUN
     } else {
-        gouraud_runs::<W, N, false>(inputs, rect, ids, gb)
+        DIRECT_RUN
+    };
+    if cache_pays(rect, ids, binned) {
+        gouraud_runs::<W, N, true>(inputs, rect, ids, wide, gb)
+    } else {
+        gouraud_runs::<W, N, false>(inputs, rect, ids, wide, gb)
     }
 }
 
@@ -918,6 +994,7 @@ fn gouraud_runs<W: Wide<N>, const N: usize, const CACHED: bool>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
+    wide: usize,
     gb: &mut GBuffer,
 ) {
     const { assert!(N <= GROUP, "the tile's bytes are padded for GROUP lanes") };
@@ -948,9 +1025,9 @@ fn gouraud_runs<W: Wide<N>, const N: usize, const CACHED: bool>(
             made = make();
             &made
         };
-        let (dx0, dy) = t.planes.offsets(x, y);
-        if run >= DIRECT_RUN {
-            let lanes = t.planes.splat::<W>();
+        let (dx0, dy) = t.offsets(x, y);
+        if run >= wide {
+            let lanes = t.splat::<W>();
             for group in (0..run).step_by(N) {
                 let dx = W::splat(dx0 + group as f32) + lane_offsets;
                 let c = lanes.color(dx, W::splat(dy), perspective);
@@ -959,8 +1036,8 @@ fn gouraud_runs<W: Wide<N>, const N: usize, const CACHED: bool>(
             }
         } else {
             for j in 0..run {
-                gb.stage
-                    .push(&t.planes, dx0 + j as f32, dy, 0, (at + j) as u16);
+                let n = t.numerators(dx0 + j as f32, dy);
+                gb.stage.push_numerators(n, (at + j) as u16);
                 if gb.stage.len == STAGE {
                     flush_colors::<W, N>(gb, perspective, encoding);
                 }
@@ -981,8 +1058,14 @@ fn flush_colors<W: Wide<N>, const N: usize>(
     let len = gb.stage.len;
     for base in (0..len).step_by(N) {
         let st = &*gb.stage.fields;
-        let (t, dx, dy) = st.planes::<W, N, 3>(base);
-        let c = t.color(dx, dy, perspective);
+        // As `LanePlanes::color` finishes a colour.
+        let [r, g, b, den] = [0, 1, 2, 3].map(|k| st.lanes::<W, N>(k, base));
+        let inv = if perspective {
+            W::splat(1.0) / den
+        } else {
+            W::splat(1.0)
+        };
+        let c = V3 { x: r, y: g, z: b } * inv;
         let packed = encode_lanes(&c, encoding);
         let pixels = &gb.stage.pixel[base..(base + N).min(len)];
         for (&pixel, rgb) in pixels.iter().zip(packed) {
@@ -1060,6 +1143,13 @@ simd_fns! {
 /// unchanged; Gouraud (`gouraud_pass`, whose runs all go in full groups: half-width ones
 /// measured no gain there) -1.6% at 1M.
 const DIRECT_RUN: usize = 2;
+
+/// In a tile of triangles of a pixel or two ([`dense`]), Gouraud runs of at least this many
+/// pixels go `N` at a time with the triangle's planes in every lane ([`gouraud_pass`]);
+/// shorter ones are staged a pixel at a time, each its numerators and denominator (one
+/// register's operations): against [`DIRECT_RUN`], the 1M bunny and sphere -1.5% and -4.5%
+/// at 1 thread; in other tiles, where it cost the 1k to 100k spheres 3-4%, [`DIRECT_RUN`].
+const WIDE_GOURAUD_RUN: usize = 8;
 
 /// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal, material and place
 /// in the tile into the G-buffer. A group writes up to `N - 1` lanes past its last pixel, which
@@ -1372,6 +1462,19 @@ impl Stage {
     }
 }
 
+impl Stage {
+    /// Gouraud: appends a pixel with its colour's numerators and denominator, in fields 0 to 3.
+    #[inline(always)]
+    fn push_numerators(&mut self, n: Vec4, pixel: u16) {
+        let i = self.len;
+        let f = &mut self.fields.0;
+        let [r, g, b, den] = n.to_array();
+        (f[0][i], f[1][i], f[2][i], f[3][i]) = (r, g, b, den);
+        self.pixel[i] = pixel;
+        self.len = i + 1;
+    }
+}
+
 /// The fields of the most attributes a stage holds: Phong's six.
 const STAGE_FIELDS: usize = Field::Dy.at::<6>() + 1;
 
@@ -1485,15 +1588,7 @@ impl GBuffer {
                 );
                 CACHE
             ],
-            colors: vec![
-                (
-                    NO_TRIANGLE,
-                    TriColors {
-                        planes: Planes::UNUSED
-                    }
-                );
-                CACHE
-            ],
+            colors: vec![(NO_TRIANGLE, TriColors::UNUSED); CACHE],
             px: vec![0.0; n],
             py: vec![0.0; n],
             pz: vec![0.0; n],
