@@ -244,8 +244,49 @@ impl Chunk {
     }
 }
 
-/// Sets up triangles `range` of the frame's sequence into `out`.
+/// Sets up triangles `range` of the frame's sequence into `out`, compiled for the frame's SIMD
+/// level (integer and `f32` code, but the wider level's three-operand instructions and bit
+/// extensions make it shorter); the same operations, so the same bits, at every level.
 pub(crate) fn setup_chunk(
+    range: std::ops::Range<usize>,
+    ctx: &FrameContext,
+    viewport: &Viewport,
+    vertices: &VertexStream,
+    triangles: Triangles,
+    out: &mut Chunk,
+) {
+    match ctx.simd {
+        #[cfg(target_arch = "x86_64")]
+        super::SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { setup_chunk_avx512(range, ctx, viewport, vertices, triangles, out) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        super::SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { setup_chunk_avx2(range, ctx, viewport, vertices, triangles, out) }
+        }
+        _ => setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
+    }
+}
+
+simd_fns! {
+    fn (setup_chunk_avx2, setup_chunk_avx512)(
+        range: std::ops::Range<usize>,
+        ctx: &FrameContext,
+        viewport: &Viewport,
+        vertices: &VertexStream,
+        triangles: Triangles,
+        out: &mut Chunk,
+    ) {
+        avx2: setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
+        avx512: setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
+    }
+}
+
+/// [`setup_chunk`]'s body.
+#[inline(always)]
+fn setup_chunk_with(
     range: std::ops::Range<usize>,
     ctx: &FrameContext,
     viewport: &Viewport,
