@@ -1413,9 +1413,10 @@ const _: () = assert!((TILE * TILE).is_power_of_two());
 /// [`GROUP`].
 const STAGE: usize = 64;
 
-/// Short runs' pixels with their triangles' attribute planes, one lane each, for `K`
-/// attributes (6 for Phong, [`flush_stage`], 3 for Gouraud, [`flush_colors`]), in the fields
-/// that [`Field`] lays out.
+/// Short runs' pixels, one lane each: for Phong with their triangles' attribute planes
+/// ([`Stage::push`], the fields that [`Field`] lays out, read by [`flush_stage`]); for Gouraud
+/// with their colours' numerators and denominator in fields 0 to 3 ([`Stage::push_numerators`],
+/// read by [`flush_colors`]).
 struct Stage {
     fields: Box<StageFields>,
     pixel: [u16; STAGE],
@@ -1433,8 +1434,8 @@ impl Stage {
         }
     }
 
-    /// Appends a pixel at `dx, dy` from the planes' origin, with its triangle's planes and
-    /// material (unused for Gouraud).
+    /// Phong: appends a pixel at `dx, dy` from the planes' origin, with its triangle's planes
+    /// and material.
     #[inline(always)]
     fn push<const K: usize>(
         &mut self,
@@ -1460,9 +1461,7 @@ impl Stage {
         self.material[i] = material;
         self.len = i + 1;
     }
-}
 
-impl Stage {
     /// Gouraud: appends a pixel with its colour's numerators and denominator, in fields 0 to 3.
     #[inline(always)]
     fn push_numerators(&mut self, n: Vec4, pixel: u16) {
