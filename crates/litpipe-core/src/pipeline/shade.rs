@@ -798,15 +798,15 @@ const CACHE_SAMPLE: usize = 128;
 /// cover a pixel or two of one row it rarely holds the one asked for (13% of the runs on the
 /// 1M bunny, against 34% on the regular 1M sphere and 75% at 100k), and filling it costs more
 /// than making the constants again: the pass then goes without it, the constants staying in
-/// registers (bunny Gouraud -3%, Phong -2.5% at 1 thread). It is kept in a tile of larger
-/// triangles (more than four of its pixels per triangle binned to it, as on the 1k to 100k
-/// spheres: without it there the 10k sphere was 14-23% slower) without looking further, and
+/// registers (bunny Gouraud -3%, Phong -2.5% at 1 thread). It is kept in a tile that is not
+/// `dense` ([`dense`]: more than four of its pixels per triangle binned to it, as on the 1k to
+/// 100k spheres: without it there the 10k sphere was 14-23% slower) without looking further, and
 /// elsewhere if at least a quarter of the tile's first [`CACHE_SAMPLE`] runs would have found
 /// their triangle (a second walk over those runs, which cost the 1k sphere 15% when every
 /// tile took it). The values are the same either way.
 #[inline(always)]
-fn cache_pays(rect: Rect, ids: &[u32], binned: usize) -> bool {
-    if !dense(rect, binned) {
+fn cache_pays(rect: Rect, ids: &[u32], dense: bool) -> bool {
+    if !dense {
         return true;
     }
     let mut tags = [NO_TRIANGLE; CACHE];
@@ -976,12 +976,9 @@ fn gouraud_pass<W: Wide<N>, const N: usize>(
 ) {
     // In a dense tile, runs of up to 7 pixels are staged; elsewhere only single pixels
     // ([`WIDE_GOURAUD_RUN`]).
-    let wide = if dense(rect, binned) {
-        WIDE_GOURAUD_RUN
-    } else {
-        DIRECT_RUN
-    };
-    if cache_pays(rect, ids, binned) {
+    let dense = dense(rect, binned);
+    let wide = if dense { WIDE_GOURAUD_RUN } else { DIRECT_RUN };
+    if cache_pays(rect, ids, dense) {
         gouraud_runs::<W, N, true>(inputs, rect, ids, wide, gb)
     } else {
         gouraud_runs::<W, N, false>(inputs, rect, ids, wide, gb)
@@ -1168,7 +1165,7 @@ fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
     binned: usize,
     gb: &mut GBuffer,
 ) -> usize {
-    if cache_pays(rect, ids, binned) {
+    if cache_pays(rect, ids, dense(rect, binned)) {
         geometry_runs::<W, H, N, M, true>(inputs, rect, ids, gb)
     } else {
         geometry_runs::<W, H, N, M, false>(inputs, rect, ids, gb)
@@ -1705,12 +1702,12 @@ mod tests {
         let pairs: Vec<u32> = (0..t * t + 16)
             .map(|i| ((i / t / 2) * t + i % t / 4) as u32)
             .collect();
-        let dense = t * t;
-        assert!(!cache_pays(rect, &unique, dense));
-        assert!(cache_pays(rect, &pairs, dense));
+        let dense_tile = t * t;
+        assert!(!cache_pays(rect, &unique, dense(rect, dense_tile)));
+        assert!(cache_pays(rect, &pairs, dense(rect, dense_tile)));
         // Few triangles for the tile's pixels: larger triangles, the cache without looking.
-        assert!(cache_pays(rect, &unique, t * t / 4));
-        assert!(!cache_pays(rect, &unique, t * t / 4 + 1));
+        assert!(cache_pays(rect, &unique, dense(rect, t * t / 4)));
+        assert!(!cache_pays(rect, &unique, dense(rect, t * t / 4 + 1)));
     }
 
     #[test]

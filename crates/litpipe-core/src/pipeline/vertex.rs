@@ -225,10 +225,7 @@ pub(crate) fn run(
                 .enumerate()
                 .for_each(|(chunk, eye_n)| {
                     let start = chunk * VERTEX_CHUNK;
-                    match normals.get(start..start + eye_n.len()) {
-                        Some(normals) => eye_normals(ctx.simd, &normal_from_model, normals, eye_n),
-                        None => eye_n.fill(Vec3::ZERO),
-                    }
+                    eye_normals_from(ctx.simd, &normal_from_model, normals, start, eye_n);
                 });
         }
 
@@ -675,6 +672,15 @@ pub(crate) fn normal_matrix(m: Mat3) -> Mat3 {
 /// Eye-space unit normals of model-space normals `normals`: `m * n` at unit length, as glam's
 /// `(m * n).normalize_or_zero()` computes it, at SIMD level `simd` (the same bits at every
 /// level; glam's is the scalar reference).
+/// The eye-space normals of the mesh's vertices `start..start + out.len()` into `out`, or
+/// zeros for a mesh without normals.
+fn eye_normals_from(simd: SimdLevel, m: &Mat3, normals: &[Vec3], start: usize, out: &mut [Vec3]) {
+    match normals.get(start..start + out.len()) {
+        Some(normals) => eye_normals(simd, m, normals, out),
+        None => out.fill(Vec3::ZERO),
+    }
+}
+
 fn eye_normals(simd: SimdLevel, m: &Mat3, normals: &[Vec3], out: &mut [Vec3]) {
     match simd {
         SimdLevel::Scalar => {
@@ -770,17 +776,10 @@ pub(crate) fn light_needed(
         let material = &ctx.materials[info.material as usize];
         // The needed normals first (term images had `run` transform them all).
         if !ctx.terms {
-            for_needed_runs(
-                &mut eye_normal[range.clone()],
-                base,
-                needed,
-                |a, b, out| match mesh.normals().get(a - base..b - base) {
-                    Some(normals) => {
-                        eye_normals(ctx.simd, &info.normal_from_model, normals, out);
-                    }
-                    None => out.fill(Vec3::ZERO),
-                },
-            );
+            for_needed_runs(&mut eye_normal[range.clone()], base, needed, |a, _, out| {
+                let m = &info.normal_from_model;
+                eye_normals_from(ctx.simd, m, mesh.normals(), a - base, out);
+            });
         }
         let eye_n = &*eye_normal;
         let light = |out: &mut [Vec3], sign: f32| {
