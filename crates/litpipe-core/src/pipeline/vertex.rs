@@ -774,22 +774,41 @@ pub(crate) fn light_needed(
         let mesh = &scene.objects[object_index].mesh;
         let range = base..base + mesh.positions().len();
         let material = &ctx.materials[info.material as usize];
-        // The needed normals first (term images had `run` transform them all).
-        if !ctx.terms {
-            for_needed_runs(&mut eye_normal[range.clone()], base, needed, |a, _, out| {
-                let m = &info.normal_from_model;
-                eye_normals_from(ctx.simd, m, mesh.normals(), a - base, out);
-            });
+        let m = &info.normal_from_model;
+        if ctx.terms {
+            // Term images had `run` transform every normal.
+            let eye_n = &*eye_normal;
+            for_needed_runs(
+                &mut color_front[range.clone()],
+                base,
+                needed,
+                |a, b, out| {
+                    batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], 1.0, out);
+                },
+            );
+        } else {
+            // Each run's normals, then its front colours from them while they are in the
+            // cache, in one pass.
+            eye_normal[range.clone()]
+                .par_chunks_mut(VERTEX_CHUNK)
+                .zip(color_front[range.clone()].par_chunks_mut(VERTEX_CHUNK))
+                .enumerate()
+                .for_each(|(chunk, (eye_n, front))| {
+                    let start = base + chunk * VERTEX_CHUNK;
+                    needed_runs(start, eye_n.len(), needed, |k, end| {
+                        let (a, b) = (start + k, start + end);
+                        let eye_n = &mut eye_n[k..end];
+                        eye_normals_from(ctx.simd, m, mesh.normals(), a - base, eye_n);
+                        let front = &mut front[k..end];
+                        batch::illuminate_points(ctx, material, &eye_p[a..b], eye_n, 1.0, front);
+                    });
+                });
         }
-        let eye_n = &*eye_normal;
-        let light = |out: &mut [Vec3], sign: f32| {
-            for_needed_runs(&mut out[range.clone()], base, needed, |a, b, out| {
-                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], sign, out);
-            });
-        };
-        light(color_front, 1.0);
         if two_sided {
-            light(color_back, -1.0);
+            let eye_n = &*eye_normal;
+            for_needed_runs(&mut color_back[range.clone()], base, needed, |a, b, out| {
+                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], -1.0, out);
+            });
         }
     }
 }
@@ -807,23 +826,30 @@ fn for_needed_runs(
         .enumerate()
         .for_each(|(chunk, out)| {
             let start = base + chunk * VERTEX_CHUNK;
-            // Each run of needed blocks, clipped to the chunk, in one call.
-            let mut k = 0;
-            while k < out.len() {
-                let block = |k: usize| (start + k) / LIT_BLOCK;
-                let next_block = |k: usize| ((block(k) + 1) * LIT_BLOCK - start).min(out.len());
-                if !needed[block(k)].load(Ordering::Relaxed) {
-                    k = next_block(k);
-                    continue;
-                }
-                let mut end = next_block(k);
-                while end < out.len() && needed[block(end)].load(Ordering::Relaxed) {
-                    end = next_block(end);
-                }
+            needed_runs(start, out.len(), needed, |k, end| {
                 f(start + k, start + end, &mut out[k..end]);
-                k = end;
-            }
+            });
         });
+}
+
+/// Calls `f(k, end)` for each run `start + k..start + end` of vertices in blocks marked
+/// needed among the `len` vertices from `start`, each run clipped to them and in one call.
+fn needed_runs(start: usize, len: usize, needed: &[AtomicBool], mut f: impl FnMut(usize, usize)) {
+    let block = |k: usize| (start + k) / LIT_BLOCK;
+    let next_block = |k: usize| ((block(k) + 1) * LIT_BLOCK - start).min(len);
+    let mut k = 0;
+    while k < len {
+        if !needed[block(k)].load(Ordering::Relaxed) {
+            k = next_block(k);
+            continue;
+        }
+        let mut end = next_block(k);
+        while end < len && needed[block(end)].load(Ordering::Relaxed) {
+            end = next_block(end);
+        }
+        f(k, end);
+        k = end;
+    }
 }
 
 #[cfg(test)]
