@@ -30,7 +30,8 @@ reported beside each row. Other virtual machines on the same host do not show in
 but they slow every core they share: around each measurement the script also times a fixed
 job on every core (the host probe) and repeats a measurement whose probe ran more than
 --max-host times slower than the fastest probe seen on this machine; that slowdown is reported
-too.
+too. A burst that starts and ends between the probes shows inside the measurement instead: one
+whose median frame is more than --max-spread times its fastest is repeated as well.
 
 It prints a markdown table and writes it, with the machine and the raw numbers, to
 target/bench-report.md and target/bench-report.json. Images go to target/bench-cases/.
@@ -818,10 +819,12 @@ def side_by_side(gl: np.ndarray, lp: np.ndarray, path: Path):
 SPENT = {"waiting": 0.0}  # seconds spent waiting and repeating, against --wait-budget
 
 
-def measured(run, args, what: str):
+def measured(run, args, what: str, spread):
     """Runs `run` at a quiet moment; runs it again (up to --retries times) when other processes
-    kept more than --max-others cores busy meanwhile, and keeps the least disturbed attempt.
-    Waiting and repeating stop once --wait-budget seconds have gone into them."""
+    kept more than --max-others cores busy meanwhile, when the host probe ran slow, or when
+    `spread(result)` (its median frame over its fastest) is above --max-spread, and keeps the
+    least disturbed attempt. Waiting and repeating stop once --wait-budget seconds have gone
+    into them."""
     best = None
     for attempt in range(1 + args.retries):
         budget = args.wait_budget - SPENT["waiting"]
@@ -837,13 +840,17 @@ def measured(run, args, what: str):
         host = o.probe / PROBE.best if PROBE else 1.0
         # Waiting counts, and so does a repeated measurement.
         SPENT["waiting"] += (t1 - t0) + (time.perf_counter() - t1 if attempt > 0 else 0.0)
-        if best is None or (o.cores, o.probe) < (best[1].cores, best[1].probe):
+        o.spread = spread(result)
+        steady = o.spread <= args.max_spread
+        key = (not steady, o.cores, o.probe)
+        if best is None or key < (best[1].spread > args.max_spread, best[1].cores, best[1].probe):
             best = (result, o)
         quiet = o.cores <= args.max_others and host <= args.max_host
-        if quiet or args.wait_budget - SPENT["waiting"] <= 0:
+        if (quiet and steady) or args.wait_budget - SPENT["waiting"] <= 0:
             break
         print(f"  {what}: other processes used {o.cores:.2f} cores, the host probe ran "
-              f"{host:.2f}x slower than its best; "
+              f"{host:.2f}x slower than its best, the median frame took {o.spread:.2f}x the "
+              "fastest; "
               + ("measuring again" if attempt < args.retries else "keeping the least disturbed"),
               file=sys.stderr, flush=True)
     return best
@@ -933,6 +940,9 @@ def main() -> int:
     ap.add_argument("--max-host", type=float, default=1.15,
                     help="a measurement around which the host probe ran more than this many "
                     "times slower than its best is repeated (default 1.15)")
+    ap.add_argument("--max-spread", type=float, default=1.3,
+                    help="a measurement whose median frame took more than this many times its "
+                    "fastest is repeated (default 1.3)")
     ap.add_argument("--retries", type=int, default=3,
                     help="how often a disturbed measurement is repeated (default 3)")
     ap.add_argument("--wait-budget", type=float,
@@ -975,15 +985,18 @@ def main() -> int:
             for r in range(args.rounds):
                 of = f" (round {r + 1} of {args.rounds})" if args.rounds > 1 else ""
                 print(f"{tag}: llvmpipe ...{of}", file=sys.stderr, flush=True)
+                gl_spread = lambda r: r[0] / r[1]
+                lp_spread = lambda r: r["ms_median"] / r["ms_min"]
                 gl_runs.append(measured(
-                    lambda: gl.run(scene, mesh, mode, frames, warmup), args, f"{tag} llvmpipe"))
+                    lambda: gl.run(scene, mesh, mode, frames, warmup), args, f"{tag} llvmpipe",
+                    gl_spread))
                 print(f"{tag}: litpipe ...{of}", file=sys.stderr, flush=True)
                 lp2_runs.append(measured(
                     lambda: litpipe_bench(exe, scene_path, mode, 2, frames, warmup), args,
-                    f"{tag} 2T"))
+                    f"{tag} 2T", lp_spread))
                 lp1_runs.append(measured(
                     lambda: litpipe_bench(exe, scene_path, mode, 1, frames, warmup), args,
-                    f"{tag} 1T"))
+                    f"{tag} 1T", lp_spread))
             (gl_ms, gl_min, gl_img), o_gl = min(gl_runs, key=lambda run: run[0][0])
             b2, o_lp2 = min(lp2_runs, key=lambda run: run[0]["ms_median"])
             b1, o_lp1 = min(lp1_runs, key=lambda run: run[0]["ms_median"])
@@ -1005,6 +1018,7 @@ def main() -> int:
                 "image": img, "litpipe_bench_2t": b2,
                 "others_cores": {"gl": o_gl.cores, "lp2": o_lp2.cores, "lp1": o_lp1.cores},
                 "probe_s": {"gl": o_gl.probe, "lp2": o_lp2.probe, "lp1": o_lp1.probe},
+                "spread": {"gl": o_gl.spread, "lp2": o_lp2.spread, "lp1": o_lp1.spread},
             }
             rows.append(row)
             print(
