@@ -74,7 +74,6 @@ use crate::validate::{self, SceneError};
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// How the vertex lighting, the flat colours, rasterization and Gouraud and Phong shading are
 /// compiled and how many points each step takes. Every level gives the same image, bit for
@@ -480,8 +479,6 @@ struct Scratch {
     /// One set of tile buffers per worker thread, indexed by rayon's thread index.
     tiles: Vec<Mutex<raster::TileBuffers>>,
     chunks: Vec<setup::Chunk>,
-    /// The tiles as `(binned triangles, tile)`, most triangles first (`tile_order`).
-    tile_order: Vec<(u32, u32)>,
 }
 
 /// Renders scenes with a fixed number of threads, reusing its memory between frames.
@@ -586,6 +583,9 @@ impl Renderer {
     }
 }
 
+/// The most tiles the tile stage hands a thread at a time (see `render_frame`).
+const TILES_PER_TASK: usize = 2;
+
 /// One frame, on the current rayon pool.
 fn render_frame(
     scene: &Scene,
@@ -603,7 +603,6 @@ fn render_frame(
         objects,
         tiles,
         chunks,
-        tile_order,
     } = scratch;
     let ctx = FrameContext::new(
         scene,
@@ -728,11 +727,7 @@ fn render_frame(
         Shading::Gouraud => [&vertices.color_front, &[]],
         Shading::Phong => [&vertices.eye_position, &vertices.eye_normal],
     };
-    tile_order_into(chunks, viewport.n_tiles(), tile_order);
-    let tile_order = &*tile_order;
-    let next = AtomicUsize::new(0);
-    let shade_one = |(binned, tile): (u32, u32)| {
-        let tile = tile as usize;
+    let shade_one = |tile: usize| {
         // Safety of the lock: each worker only ever takes its own buffers.
         let worker = rayon::current_thread_index()
             .unwrap_or(0)
@@ -746,7 +741,7 @@ fn render_frame(
             ((ty + 1) * setup::TILE).min(viewport.height) as i32 - 1,
         ];
         // A tile no triangle touches is background: no buffers to clear, nothing to shade.
-        if outputs.wants_only_color() && binned == 0 {
+        if outputs.wants_only_color() && chunks.iter().all(|c| c.bins.tile(tile).is_empty()) {
             shade::fill_background(&inputs, rect, &target);
             return 0;
         }
@@ -767,36 +762,20 @@ fn render_frame(
             .map(|&id| u32::from(id != raster::NO_TRIANGLE))
             .sum::<u32>() as usize
     };
-    // Each worker takes the next tile in that order until none is left: the heaviest tiles
-    // start first, and the stage ends on the lightest, not with one thread finishing a crowded
-    // tile while the other waits. Tiles write disjoint pixels, so the order changes no output.
-    let shaded: usize = (0..rayon::current_num_threads())
+    // Rayon splits the tiles into halves, quarters and so on, each thread working through a
+    // contiguous stretch of the image (neighbouring tiles share set-up records and frame rows
+    // in its caches). A stretch it has started is never split again, so without a limit the
+    // stage ended with one thread finishing a long stretch of crowded tiles while the other
+    // waited; at most `TILES_PER_TASK` tiles per stretch, the threads end within a few tiles of
+    // each other. Tiles write disjoint pixels, so the schedule changes no output.
+    let shaded: usize = (0..viewport.n_tiles())
         .into_par_iter()
-        .map(|_| {
-            let mut shaded = 0;
-            while let Some(&entry) = tile_order.get(next.fetch_add(1, Ordering::Relaxed)) {
-                shaded += shade_one(entry);
-            }
-            shaded
-        })
+        .with_max_len(TILES_PER_TASK)
+        .map(shade_one)
         .sum();
     frame.stats.pixels_shaded = shaded;
     times.tiles = clock.lap();
     (*lights, *materials) = (ctx.lights, ctx.materials);
-}
-
-/// Fills `order` with every tile as `(binned triangles, tile)`, the most triangles first (ties
-/// in tile order): the tile stage's schedule, longest job first.
-fn tile_order_into(chunks: &[setup::Chunk], n_tiles: usize, order: &mut Vec<(u32, u32)>) {
-    order.clear();
-    order.extend((0..n_tiles as u32).map(|tile| (0, tile)));
-    for chunk in chunks {
-        let offsets = &chunk.bins.offsets;
-        for ((n, _), (end, start)) in order.iter_mut().zip(offsets[1..].iter().zip(offsets)) {
-            *n += end - start;
-        }
-    }
-    order.sort_unstable_by_key(|&(n, tile)| (std::cmp::Reverse(n), tile));
 }
 
 /// Keeps, resizes or drops an optional plane.
@@ -805,33 +784,5 @@ fn reuse<T: Copy + Default>(plane: &mut Option<Vec<T>>, wanted: bool, len: usize
         plane.get_or_insert_with(Vec::new).resize(len, T::default());
     } else {
         *plane = None;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tiles_are_scheduled_by_their_triangles_across_chunks_most_first() {
-        // Triangles binned per tile in each of three chunks.
-        let counts = [[0, 3, 1, 0, 2], [0, 0, 4, 0, 1], [1, 0, 0, 0, 0]];
-        let chunks: Vec<setup::Chunk> = counts
-            .iter()
-            .map(|c| {
-                let mut chunk = setup::Chunk::default();
-                chunk.bins.offsets = std::iter::once(0)
-                    .chain(c.iter().scan(0, |sum, n| {
-                        *sum += n;
-                        Some(*sum)
-                    }))
-                    .collect();
-                chunk
-            })
-            .collect();
-        let mut order = vec![(7, 7); 2];
-        tile_order_into(&chunks, 5, &mut order);
-        // Totals 1, 3, 5, 0, 3: ties in tile order, the empty tile last.
-        assert_eq!(order, [(5, 2), (3, 1), (3, 4), (1, 0), (0, 3)]);
     }
 }
