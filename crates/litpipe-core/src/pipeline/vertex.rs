@@ -774,21 +774,19 @@ pub(crate) fn light_needed(
         let mesh = &scene.objects[object_index].mesh;
         let range = base..base + mesh.positions().len();
         let material = &ctx.materials[info.material as usize];
-        let m = &info.normal_from_model;
+        // One side's colours from normals already transformed.
+        let light = |out: &mut [Vec3], eye_n: &[Vec3], sign: f32| {
+            for_needed_runs(&mut out[range.clone()], base, needed, |a, b, out| {
+                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], sign, out);
+            });
+        };
         if ctx.terms {
             // Term images had `run` transform every normal.
-            let eye_n = &*eye_normal;
-            for_needed_runs(
-                &mut color_front[range.clone()],
-                base,
-                needed,
-                |a, b, out| {
-                    batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], 1.0, out);
-                },
-            );
+            light(color_front, eye_normal, 1.0);
         } else {
             // Each run's normals, then its front colours from them while they are in the
             // cache, in one pass.
+            let m = &info.normal_from_model;
             eye_normal[range.clone()]
                 .par_chunks_mut(VERTEX_CHUNK)
                 .zip(color_front[range.clone()].par_chunks_mut(VERTEX_CHUNK))
@@ -805,10 +803,7 @@ pub(crate) fn light_needed(
                 });
         }
         if two_sided {
-            let eye_n = &*eye_normal;
-            for_needed_runs(&mut color_back[range.clone()], base, needed, |a, b, out| {
-                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], -1.0, out);
-            });
+            light(color_back, eye_normal, -1.0);
         }
     }
 }
