@@ -842,8 +842,9 @@ def measured(run, args, what: str, spread):
         SPENT["waiting"] += (t1 - t0) + (time.perf_counter() - t1 if attempt > 0 else 0.0)
         o.spread = spread(result)
         steady = o.spread <= args.max_spread
-        key = (not steady, o.cores, o.probe)
-        if best is None or key < (best[1].spread > args.max_spread, best[1].cores, best[1].probe):
+        # The least disturbed: steady first, then the least other load, then the fastest probe.
+        disturbance = lambda o: (o.spread > args.max_spread, o.cores, o.probe)
+        if best is None or disturbance(o) < disturbance(best[1]):
             best = (result, o)
         quiet = o.cores <= args.max_others and host <= args.max_host
         if (quiet and steady) or args.wait_budget - SPENT["waiting"] <= 0:
