@@ -1,10 +1,11 @@
-//! Triangle meshes: flat arrays of positions, normals and index triples.
+//! Triangle meshes: flat arrays of positions, normals, optional vertex colours and texture
+//! coordinates, and index triples.
 //!
 //! A [`Mesh`] is always valid once built: every index is in range and every coordinate is finite.
 //! Front faces wind counter-clockwise as seen from outside, so the face normal of the triangle
 //! `[a, b, c]` is `(B - A) x (C - A)` (slide 23).
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::OnceLock;
 
 /// Why a mesh could not be built.
@@ -20,10 +21,10 @@ pub enum MeshError {
         /// Number of vertices in the mesh.
         n_vertices: usize,
     },
-    /// A position or normal is NaN or infinite.
+    /// A position, normal or colour is NaN or infinite.
     #[error("{what} {index} is not finite: {value:?}")]
     NotFinite {
-        /// "position" or "normal".
+        /// "position", "normal", "colour" or "texture coordinate".
         what: &'static str,
         /// Index of the vertex.
         index: usize,
@@ -38,6 +39,16 @@ pub enum MeshError {
         /// Number of normals given.
         n_normals: usize,
     },
+    /// A per-vertex attribute array does not have one value per vertex.
+    #[error("the mesh has {n_vertices} vertices but {n_values} {what}")]
+    AttributeCount {
+        /// "colours" or "texture coordinates".
+        what: &'static str,
+        /// Number of vertices.
+        n_vertices: usize,
+        /// Number of values given.
+        n_values: usize,
+    },
     /// More vertices than a `u32` index can address.
     #[error("the mesh has {0} vertices; at most 2^32 - 1 are supported")]
     TooManyVertices(usize),
@@ -49,6 +60,12 @@ pub struct Mesh {
     positions: Vec<Vec3>,
     /// One unit normal per vertex, or empty when the mesh has none yet.
     normals: Vec<Vec3>,
+    /// One linear RGB colour per vertex, or empty. It multiplies the material's `Oa` and `Od`
+    /// at the vertex (the contract's vertex colours).
+    colors: Vec<Vec3>,
+    /// One texture coordinate per vertex, or empty, with `(0, 0)` at the image's bottom-left
+    /// (OpenGL's and OBJ's convention; glTF's top-left ones are flipped when read).
+    uvs: Vec<Vec2>,
     triangles: Vec<[u32; 3]>,
     /// The triangles' [`Cluster`]s, built the first time a renderer asks for them; they depend
     /// on the positions and triangles only, which never change once the mesh is built.
@@ -61,6 +78,8 @@ impl PartialEq for Mesh {
     fn eq(&self, other: &Self) -> bool {
         self.positions == other.positions
             && self.normals == other.normals
+            && self.colors == other.colors
+            && self.uvs == other.uvs
             && self.triangles == other.triangles
     }
 }
@@ -70,6 +89,8 @@ impl std::fmt::Debug for Mesh {
         f.debug_struct("Mesh")
             .field("positions", &self.positions)
             .field("normals", &self.normals)
+            .field("colors", &self.colors)
+            .field("uvs", &self.uvs)
             .field("triangles", &self.triangles)
             .finish_non_exhaustive()
     }
@@ -118,9 +139,39 @@ impl Mesh {
         Ok(Mesh {
             positions,
             normals,
+            colors: Vec::new(),
+            uvs: Vec::new(),
             triangles,
             clusters: OnceLock::new(),
         })
+    }
+
+    /// The mesh with one linear RGB colour per vertex (or none, if `colors` is empty).
+    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, MeshError> {
+        if !colors.is_empty() {
+            check_count("colours", self.positions.len(), colors.len())?;
+            check_finite("colour", &colors)?;
+        }
+        self.colors = colors;
+        Ok(self)
+    }
+
+    /// The mesh with one texture coordinate per vertex (or none, if `uvs` is empty), `(0, 0)`
+    /// at the image's bottom-left.
+    pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
+        if !uvs.is_empty() {
+            check_count("texture coordinates", self.positions.len(), uvs.len())?;
+            if let Some(index) = uvs.iter().position(|v| !v.is_finite()) {
+                let v = uvs[index];
+                return Err(MeshError::NotFinite {
+                    what: "texture coordinate",
+                    index,
+                    value: [v.x, v.y, 0.0],
+                });
+            }
+        }
+        self.uvs = uvs;
+        Ok(self)
     }
 
     /// Vertex positions, in model space.
@@ -131,6 +182,82 @@ impl Mesh {
     /// Unit vertex normals, one per vertex, or an empty slice.
     pub fn normals(&self) -> &[Vec3] {
         &self.normals
+    }
+
+    /// Linear RGB vertex colours, one per vertex, or an empty slice.
+    pub fn colors(&self) -> &[Vec3] {
+        &self.colors
+    }
+
+    /// Whether the mesh carries vertex colours.
+    pub fn has_colors(&self) -> bool {
+        !self.colors.is_empty()
+    }
+
+    /// Texture coordinates, one per vertex (`(0, 0)` at the image's bottom-left), or an empty
+    /// slice.
+    pub fn uvs(&self) -> &[Vec2] {
+        &self.uvs
+    }
+
+    /// The mesh made of triangles `which` of this one (in that order), with only the vertices
+    /// they use, renumbered in order of first use, and their normals, colours and texture
+    /// coordinates.
+    pub fn submesh(&self, which: impl IntoIterator<Item = usize>) -> Mesh {
+        let mut new_index = vec![u32::MAX; self.positions.len()];
+        let mut used: Vec<u32> = Vec::new();
+        let triangles: Vec<[u32; 3]> = which
+            .into_iter()
+            .map(|t| {
+                self.triangles[t].map(|v| {
+                    let slot = &mut new_index[v as usize];
+                    if *slot == u32::MAX {
+                        *slot = used.len() as u32;
+                        used.push(v);
+                    }
+                    *slot
+                })
+            })
+            .collect();
+        let pick = |values: &[Vec3]| -> Vec<Vec3> {
+            if values.is_empty() {
+                Vec::new()
+            } else {
+                used.iter().map(|&v| values[v as usize]).collect()
+            }
+        };
+        Mesh {
+            positions: pick(&self.positions),
+            normals: pick(&self.normals),
+            colors: pick(&self.colors),
+            uvs: if self.uvs.is_empty() {
+                Vec::new()
+            } else {
+                used.iter().map(|&v| self.uvs[v as usize]).collect()
+            },
+            triangles,
+            clusters: OnceLock::new(),
+        }
+    }
+
+    /// Copies vertex `from`'s colour and texture coordinate (where the mesh has them) onto the
+    /// end of `colors` and `uvs`: for functions that split vertices.
+    pub(crate) fn copy_attributes(&self, from: u32, colors: &mut Vec<Vec3>, uvs: &mut Vec<Vec2>) {
+        if let Some(c) = self.colors.get(from as usize) {
+            colors.push(*c);
+        }
+        if let Some(uv) = self.uvs.get(from as usize) {
+            uvs.push(*uv);
+        }
+    }
+
+    /// Replaces the colours and texture coordinates (each empty or one per vertex, already
+    /// checked).
+    pub(crate) fn set_attributes_unchecked(&mut self, colors: Vec<Vec3>, uvs: Vec<Vec2>) {
+        debug_assert!(colors.is_empty() || colors.len() == self.positions.len());
+        debug_assert!(uvs.is_empty() || uvs.len() == self.positions.len());
+        self.colors = colors;
+        self.uvs = uvs;
     }
 
     /// Index triples, counter-clockwise from outside.
@@ -276,6 +403,18 @@ impl Cluster {
         let r = self.radius * eye.w.abs();
         let reach = d.length() + r;
         self.axis.dot(d) + r < -(self.sin_spread + CLUSTER_SLACK) * reach
+    }
+}
+
+fn check_count(what: &'static str, n_vertices: usize, n_values: usize) -> Result<(), MeshError> {
+    if n_values == n_vertices {
+        Ok(())
+    } else {
+        Err(MeshError::AttributeCount {
+            what,
+            n_vertices,
+            n_values,
+        })
     }
 }
 

@@ -117,6 +117,7 @@ pub fn with_creases(mesh: &Mesh, mode: NormalMode, crease_degrees: f32) -> Mesh 
     }
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let (mut colors, mut uvs) = (Vec::new(), Vec::new());
     let mut triangles = mesh.triangles().to_vec();
     for (v, corners) in around.iter().enumerate() {
         let mut made: Vec<(Vec3, u32)> = Vec::new();
@@ -134,6 +135,7 @@ pub fn with_creases(mesh: &Mesh, mode: NormalMode, crease_degrees: f32) -> Mesh 
                     let i = positions.len() as u32;
                     positions.push(mesh.positions()[v]);
                     normals.push(n);
+                    mesh.copy_attributes(v as u32, &mut colors, &mut uvs);
                     made.push((n, i));
                     i
                 }
@@ -143,6 +145,7 @@ pub fn with_creases(mesh: &Mesh, mode: NormalMode, crease_degrees: f32) -> Mesh 
     }
     let mut out = Mesh::new(positions, triangles).expect("a split of a valid mesh is valid");
     out.set_normals_unchecked(normals);
+    out.set_attributes_unchecked(colors, uvs);
     out
 }
 
@@ -152,6 +155,7 @@ pub fn facet(mesh: &Mesh) -> Mesh {
     let mut positions = Vec::with_capacity(3 * n);
     let mut normals = Vec::with_capacity(3 * n);
     let mut triangles = Vec::with_capacity(n);
+    let (mut colors, mut uvs) = (Vec::new(), Vec::new());
     for t in 0..n {
         let corners = mesh.corners(t);
         let normal = face_normal(corners);
@@ -159,9 +163,13 @@ pub fn facet(mesh: &Mesh) -> Mesh {
         positions.extend_from_slice(&corners);
         normals.extend_from_slice(&[normal; 3]);
         triangles.push([base, base + 1, base + 2]);
+        for v in mesh.triangles()[t] {
+            mesh.copy_attributes(v, &mut colors, &mut uvs);
+        }
     }
     let mut out = Mesh::new(positions, triangles).expect("facets of a valid mesh are valid");
     out.set_normals_unchecked(normals);
+    out.set_attributes_unchecked(colors, uvs);
     out
 }
 

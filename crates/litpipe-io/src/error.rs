@@ -10,6 +10,8 @@ pub struct LoadError {
     pub file: PathBuf,
     /// 1-based line and column, where known.
     pub location: Option<(usize, usize)>,
+    /// Byte offset into a binary file, where known (and no line is).
+    pub byte: Option<u64>,
     /// What is wrong, in one sentence.
     pub message: String,
     /// What kind of problem this is, for callers that map errors to exception types.
@@ -35,6 +37,7 @@ impl LoadError {
         LoadError {
             file: file.as_ref().to_path_buf(),
             location: None,
+            byte: None,
             message: message.into(),
             kind,
         }
@@ -50,6 +53,32 @@ impl LoadError {
     ) -> Self {
         LoadError {
             location: offset.map(|o| line_column(source, o)),
+            ..LoadError::new(file, kind, message)
+        }
+    }
+
+    /// An error at byte `offset` of a binary file.
+    pub fn at_byte(
+        file: impl AsRef<Path>,
+        offset: u64,
+        kind: ErrorKind,
+        message: impl Into<String>,
+    ) -> Self {
+        LoadError {
+            byte: Some(offset),
+            ..LoadError::new(file, kind, message)
+        }
+    }
+
+    /// An error at 1-based `line` of a text file.
+    pub fn at_line(
+        file: impl AsRef<Path>,
+        line: usize,
+        kind: ErrorKind,
+        message: impl Into<String>,
+    ) -> Self {
+        LoadError {
+            location: Some((line, 1)),
             ..LoadError::new(file, kind, message)
         }
     }
@@ -83,12 +112,35 @@ impl fmt::Display for LoadError {
         write!(f, "{}", self.file.display())?;
         if let Some((line, column)) = self.location {
             write!(f, ":{line}:{column}")?;
+        } else if let Some(byte) = self.byte {
+            write!(f, ": byte {byte}")?;
         }
         write!(f, ": {}", self.message)
     }
 }
 
 impl std::error::Error for LoadError {}
+
+/// `text` made safe to print inside a message: control characters (such as the escape that
+/// starts a terminal's control sequences) are written as Rust escapes (`\u{1b}`), and past
+/// 80 characters the rest is cut to `...`. Every piece of a file that a message quotes goes
+/// through this, so printing an error cannot clear or retitle the user's terminal.
+pub fn escaped(text: &str) -> String {
+    const MAX: usize = 80;
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == MAX {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() || c == '\u{fffd}' {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
 
 #[cfg(test)]
 mod tests {
@@ -100,6 +152,20 @@ mod tests {
         assert_eq!(line_column(s, 0), (1, 1));
         assert_eq!(line_column(s, 6), (2, 1));
         assert_eq!(line_column(s, 9), (2, 4));
+    }
+
+    #[test]
+    fn escaped_text_has_no_control_characters() {
+        let e = escaped("a\x1b[2J\x1b]0;owned\x07b\u{e9}\n");
+        assert_eq!(e, "a\\u{1b}[2J\\u{1b}]0;owned\\u{7}b\u{e9}\\n");
+        assert!(!e.chars().any(char::is_control));
+        assert_eq!(escaped(&"x".repeat(100)), format!("{}...", "x".repeat(80)));
+    }
+
+    #[test]
+    fn a_byte_offset_is_shown_when_no_line_is() {
+        let e = LoadError::at_byte("m.stl", 84, ErrorKind::Invalid, "bad");
+        assert_eq!(e.to_string(), "m.stl: byte 84: bad");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //!
 //! - [`scene_file`]: TOML scenes in the scene contract's format, with errors that point at the
 //!   line and column and suggest the nearest valid key;
-//! - [`mesh_file`]: OBJ meshes; [`obj_writer`] writes them;
+//! - [`mesh_file`]: OBJ (with MTL), PLY, STL, glTF and GLB meshes; [`obj_writer`] writes OBJ;
 //! - [`image`]: PNG files, written atomically;
 //! - [`framing`]: a default camera, lights and material for any mesh;
 //! - [`default_scene`]: the lecture's room (slides 19 and 20), embedded.

@@ -1,0 +1,14 @@
+//! PLY files (being written).
+
+use super::MeshFile;
+use crate::error::{ErrorKind, LoadError};
+use std::path::Path;
+
+/// Reads `bytes`, a PLY file; `path` names it in messages.
+pub(crate) fn read(path: &Path, _bytes: &[u8]) -> Result<MeshFile, LoadError> {
+    Err(LoadError::new(
+        path,
+        ErrorKind::Invalid,
+        "PLY files are not read yet",
+    ))
+}
