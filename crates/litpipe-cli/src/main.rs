@@ -27,7 +27,8 @@ struct Cli {
 enum Command {
     /// Render a scene (.toml) or a mesh file to PNG; with no SCENE, the lecture's room.
     Render {
-        /// A .toml scene or a mesh file (.obj); omitted: the built-in room.
+        /// A .toml scene or a mesh file (.obj, .ply, .stl, .gltf, .glb); omitted: the
+        /// built-in room.
         scene: Option<PathBuf>,
         /// Output PNG file.
         #[arg(short, long, default_value = "render.png")]
@@ -139,6 +140,31 @@ struct Overrides {
     /// same image.
     #[arg(long, value_enum)]
     simd: Option<SimdArg>,
+    /// A mesh file's view: degrees about +y (0 looks from +z, 90 from +x).
+    #[arg(long, allow_negative_numbers = true)]
+    azimuth: Option<f32>,
+    /// A mesh file's view: degrees above the horizontal (-90..=90).
+    #[arg(long, allow_negative_numbers = true)]
+    elevation: Option<f32>,
+    /// Background colour as linear R,G,B (such as 1,1,1 for white).
+    #[arg(long, value_parser = parse_rgb)]
+    background: Option<litpipe::glam::Vec3>,
+}
+
+/// `R,G,B`: three finite numbers.
+fn parse_rgb(text: &str) -> Result<litpipe::glam::Vec3, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let numbers: Option<Vec<f32>> = parts
+        .iter()
+        .map(|p| p.parse::<f32>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match numbers.as_deref() {
+        Some(&[r, g, b]) => Ok(litpipe::glam::Vec3::new(r, g, b)),
+        _ => Err(format!(
+            "expected three finite numbers R,G,B (such as 0.1,0.1,0.1), got \"{}\"",
+            litpipe_io::error::escaped(text)
+        )),
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy)]
@@ -215,6 +241,32 @@ impl Overrides {
                 EncodingArg::Srgb => Encoding::Srgb,
             };
         }
+        if let Some(b) = self.background {
+            r.background = b;
+        }
+    }
+
+    /// The view of a mesh file's quick look.
+    fn view(&self) -> Result<litpipe_io::framing::View, Failure> {
+        for (name, value, limit) in [
+            ("--azimuth", self.azimuth, f32::MAX),
+            ("--elevation", self.elevation, 90.0),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v.abs() <= limit)
+            {
+                let range = if limit == 90.0 {
+                    "a number of degrees in -90..=90"
+                } else {
+                    "a finite number of degrees"
+                };
+                return Err(Failure(format!("{name} must be {range}, got {v}")));
+            }
+        }
+        Ok(litpipe_io::framing::View {
+            azimuth: self.azimuth,
+            elevation: self.elevation,
+        })
     }
 }
 
@@ -235,7 +287,21 @@ fn load(scene: Option<&Path>, overrides: &Overrides) -> Result<Scene, Failure> {
         Some(p) => {
             let mut render = RenderSettings::default();
             overrides.apply(&mut render);
-            litpipe_io::load_scene_or_mesh(p, render)?
+            let is_scene = p
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+            if is_scene && (overrides.azimuth.is_some() || overrides.elevation.is_some()) {
+                return Err(Failure(format!(
+                    "{}: --azimuth and --elevation choose the view of a mesh file; a scene file has its own [camera]",
+                    p.display()
+                )));
+            }
+            let (scene, warnings) =
+                litpipe_io::load_scene_or_mesh_from(p, render, overrides.view()?)?;
+            for w in warnings {
+                eprintln!("litpipe: warning: {w}");
+            }
+            scene
         }
     };
     overrides.apply(&mut scene.render);
@@ -266,6 +332,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             encoding: None,
             threads: 0,
             simd: None,
+            azimuth: None,
+            elevation: None,
+            background: None,
         },
     });
     match command {

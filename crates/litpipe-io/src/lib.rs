@@ -39,24 +39,50 @@ pub fn load_scene_or_mesh(
     path: &Path,
     render: litpipe::RenderSettings,
 ) -> Result<litpipe::Scene, LoadError> {
+    load_scene_or_mesh_from(path, render, framing::View::default()).map(|(scene, _)| scene)
+}
+
+/// [`load_scene_or_mesh`], with a mesh framed from `view`, and the warnings the files gave
+/// (such as a missing `.mtl` file), one line each.
+pub fn load_scene_or_mesh_from(
+    path: &Path,
+    render: litpipe::RenderSettings,
+    view: framing::View,
+) -> Result<(litpipe::Scene, Vec<String>), LoadError> {
     let is_toml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     if is_toml {
-        scene_file::load(path)
+        scene_file::load_with_warnings(path)
     } else {
-        let mesh = mesh_file::load(path)?;
-        // The file's normals if it has them; otherwise averaged normals split at creases
-        // sharper than 60 degrees, so a box looks like a box (slide 38 shows the alternative).
-        let mesh = if mesh.has_normals() {
-            mesh
-        } else {
-            litpipe::normals::with_creases(
-                &mesh,
-                litpipe::NormalMode::Average,
-                QUICK_LOOK_CREASE_DEGREES,
-            )
-        };
-        Ok(framing::frame_mesh(std::sync::Arc::new(mesh), render))
+        let file = mesh_file::load_file(path)?;
+        Ok((quick_look(&file, render, view), file.warnings))
     }
+}
+
+/// The quick look of a mesh file: framed from `view`, with the file's materials where it has
+/// them and the framing's neutral material elsewhere.
+pub fn quick_look(
+    file: &mesh_file::MeshFile,
+    render: litpipe::RenderSettings,
+    view: framing::View,
+) -> litpipe::Scene {
+    // The file's normals if it has them; otherwise averaged normals split at creases sharper
+    // than 60 degrees, so a box looks like a box (slide 38 shows the alternative).
+    let mesh = if file.mesh.has_normals() {
+        file.mesh.clone()
+    } else {
+        litpipe::normals::with_creases(
+            &file.mesh,
+            litpipe::NormalMode::Average,
+            QUICK_LOOK_CREASE_DEGREES,
+        )
+    };
+    let objects = file.objects(
+        std::sync::Arc::new(mesh),
+        litpipe::scene::Transform::default(),
+        None,
+        framing::default_material(),
+    );
+    framing::frame_objects(objects, render, view)
 }

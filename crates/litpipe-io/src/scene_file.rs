@@ -185,16 +185,36 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
 /// Parses scene TOML `source`; `file` names it in errors and `base` is the folder mesh paths
 /// are relative to.
 pub fn parse(source: &str, file: &Path, base: &Path) -> Result<Scene, LoadError> {
-    let raw: RawScene = toml::from_str(source).map_err(|e| toml_error(file, source, &e))?;
+    parse_with_warnings(source, file, base).map(|(scene, _)| scene)
+}
+
+/// Reads and checks the scene file at `path`, with the warnings its mesh files gave (such as
+/// a missing `.mtl` file), one line each.
+pub fn load_with_warnings(path: &Path) -> Result<(Scene, Vec<String>), LoadError> {
+    let source = std::fs::read_to_string(path).map_err(|e| LoadError::io(path, &e))?;
+    let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    parse_with_warnings(&source, path, &base)
+}
+
+/// [`parse`], with the warnings the scene's mesh files gave.
+pub fn parse_with_warnings(
+    source: &str,
+    file: &Path,
+    base: &Path,
+) -> Result<(Scene, Vec<String>), LoadError> {
     let doc = DeTable::parse(source).ok();
+    let raw: RawScene =
+        toml::from_str(source).map_err(|e| toml_error(file, source, doc.as_ref(), &e))?;
     let cx = Cx {
         file,
         source,
         doc: doc.as_ref(),
+        warnings: Default::default(),
     };
     let scene = resolve(raw, &cx, base)?;
-    litpipe::validate::scene(&scene).map_err(|e| cx.at_path(&e.path, &e.message))?;
-    Ok(scene)
+    litpipe::validate::scene(&scene)
+        .map_err(|e| cx.at_path(&cx.key_in_file(&e.path), &e.message))?;
+    Ok((scene, cx.warnings.into_inner()))
 }
 
 /// Error context: the file and its parsed document, to turn key paths into positions.
@@ -202,9 +222,28 @@ struct Cx<'a> {
     file: &'a Path,
     source: &'a str,
     doc: Option<&'a Spanned<DeTable<'a>>>,
+    /// What the mesh files read so far warned of.
+    warnings: std::cell::RefCell<Vec<String>>,
 }
 
 impl Cx<'_> {
+    /// The key the file wrote for the value at `path`: a light's `diffuse` and `specular`
+    /// come from its `intensity` when the file does not give them.
+    fn key_in_file(&self, path: &str) -> String {
+        for own in [".diffuse", ".specular"] {
+            if let Some(light) = path.strip_suffix(own)
+                && light.starts_with("lights[")
+            {
+                let table = self.doc.and_then(|d| locate(d, light));
+                let has_own = self.doc.and_then(|d| locate(d, path)) != table;
+                if !has_own {
+                    return format!("{light}.intensity");
+                }
+            }
+        }
+        path.to_string()
+    }
+
     fn at_span(&self, span: Range<usize>, message: impl Into<String>) -> LoadError {
         LoadError::at(
             self.file,
@@ -258,8 +297,19 @@ fn locate(doc: &Spanned<DeTable<'_>>, path: &str) -> Option<Range<usize>> {
 
 /// Turns a TOML or serde error into one line with a position, and suggests the nearest key
 /// or name for unknown ones.
-fn toml_error(file: &Path, source: &str, e: &toml::de::Error) -> LoadError {
+fn toml_error(
+    file: &Path,
+    source: &str,
+    doc: Option<&Spanned<DeTable<'_>>>,
+    e: &toml::de::Error,
+) -> LoadError {
     let message = e.message().trim().replace('\n', " ");
+    // serde names the Rust type it wanted; a user wrote TOML.
+    let message = message
+        .replace("expected i64", "expected an integer")
+        .replace("expected f32", "expected a number")
+        .replace("expected f64", "expected a number")
+        .replace("expected a boolean", "expected true or false");
     let kind = if message.starts_with("invalid type") {
         ErrorKind::Type
     } else {
@@ -270,7 +320,54 @@ fn toml_error(file: &Path, source: &str, e: &toml::de::Error) -> LoadError {
         "data did not match any variant of untagged enum RawScale",
         "scale must be a number or an array of three numbers",
     );
+    // A wrong value is named by its key (`render.width: invalid type ...`); an unknown key
+    // names itself.
+    let key = match (doc, e.span()) {
+        (Some(doc), Some(span)) if kind == ErrorKind::Type || !message.starts_with("unknown") => {
+            key_at(doc.get_ref(), span.start, "")
+        }
+        _ => None,
+    };
+    let message = match key {
+        Some(key) if !message.starts_with(&key) => format!("{key}: {message}"),
+        _ => message,
+    };
     LoadError::at(file, source, e.span().map(|s| s.start), kind, message)
+}
+
+/// The dotted key path (`render.width`, `lights[1].position`) of the innermost value of
+/// `table` whose span holds byte `offset`.
+fn key_at(table: &DeTable<'_>, offset: usize, prefix: &str) -> Option<String> {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", key.get_ref())
+        };
+        if let Some(found) = value_key_at(value, offset, &path) {
+            return Some(found);
+        }
+    }
+    None
+}
+
+fn value_key_at(value: &Spanned<DeValue<'_>>, offset: usize, path: &str) -> Option<String> {
+    // A table's or an array of tables' own span need not cover its members (`[render]` and
+    // `[[lights]]` headers), so their members are looked at first.
+    let inner = match value.get_ref() {
+        DeValue::Table(t) => key_at(t, offset, path),
+        DeValue::Array(items) => {
+            items
+                .iter()
+                .enumerate()
+                .find_map(|(i, item)| match item.get_ref() {
+                    DeValue::Table(_) => value_key_at(item, offset, &format!("{path}[{i}]")),
+                    _ => None,
+                })
+        }
+        _ => None,
+    };
+    inner.or_else(|| value.span().contains(&offset).then(|| path.to_string()))
 }
 
 /// "unknown field `widht`, expected one of `width`, ..." becomes
@@ -393,14 +490,14 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
         materials.insert(name.as_str(), resolve_material(m.get_ref()));
     }
 
-    let mut meshes: HashMap<(String, String), Arc<Mesh>> = HashMap::new();
+    let mut meshes: HashMap<(String, String), ObjectMesh> = HashMap::new();
     let mut objects = Vec::with_capacity(raw.objects.len());
     for (i, spanned) in raw.objects.iter().enumerate() {
         let o = spanned.get_ref();
         let material = match &o.material {
-            None => Material::default(),
+            None => None,
             Some(name) => match materials.get(name.get_ref().as_str()) {
-                Some(m) => *m,
+                Some(m) => Some(*m),
                 None => {
                     let known: Vec<&str> = materials.keys().copied().collect();
                     let hint = match nearest(name.get_ref(), &known) {
@@ -418,21 +515,29 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
                 }
             },
         };
-        let mesh = object_mesh(i, o, cx, base, &mut meshes)?;
+        let (mesh, file) = object_mesh(i, o, cx, base, &mut meshes)?;
         let scale = match o.scale {
             None => Vec3::ONE,
             Some(RawScale::Uniform(s)) => Vec3::splat(s),
             Some(RawScale::Axes(a)) => v3(a),
         };
-        objects.push(Object {
-            mesh,
-            material,
-            transform: Transform {
-                scale,
-                rotate: o.rotate.map_or(Vec3::ZERO, v3),
-                translate: o.translate.map_or(Vec3::ZERO, v3),
-            },
-        });
+        let transform = Transform {
+            scale,
+            rotate: o.rotate.map_or(Vec3::ZERO, v3),
+            translate: o.translate.map_or(Vec3::ZERO, v3),
+        };
+        match file {
+            // A mesh file's own materials, one object per material, unless `material` names
+            // one for all of it.
+            Some(file) => {
+                objects.extend(file.objects(mesh, transform, material, Material::default()))
+            }
+            None => objects.push(Object {
+                mesh,
+                material: material.unwrap_or_default(),
+                transform,
+            }),
+        }
     }
     // Material values are checked here, under their own names, before objects use them.
     for (name, m) in &raw.materials {
@@ -586,14 +691,18 @@ fn primitive_params(o: &RawObject) -> Vec<(&'static str, f64, Range<usize>)> {
     out
 }
 
-/// The mesh of object `i`: a primitive or a file, with its normals chosen.
+/// A mesh made for an object, and the file it came from (for the file's materials).
+type ObjectMesh = (Arc<Mesh>, Option<Arc<mesh_file::MeshFile>>);
+
+/// The mesh of object `i`: a primitive or a file, with its normals chosen, and the file it
+/// was read from.
 fn object_mesh(
     i: usize,
     o: &RawObject,
     cx: &Cx,
     base: &Path,
-    cache: &mut HashMap<(String, String), Arc<Mesh>>,
-) -> Result<Arc<Mesh>, LoadError> {
+    cache: &mut HashMap<(String, String), ObjectMesh>,
+) -> Result<ObjectMesh, LoadError> {
     let name = o.mesh.get_ref();
     let params = primitive_params(o);
     let mode: Option<NormalMode> = o.normals.map(Into::into);
@@ -637,7 +746,7 @@ fn object_mesh(
             ));
         }
         let path: PathBuf = base.join(name);
-        let loaded = mesh_file::load(&path).map_err(|e| {
+        let file = mesh_file::load_file(&path).map_err(|e| {
             if e.kind == ErrorKind::NotFound {
                 LoadError {
                     kind: ErrorKind::NotFound,
@@ -650,10 +759,21 @@ fn object_mesh(
                 e
             }
         })?;
-        match crease {
-            Some(a) => normals::with_creases(&loaded, mode.unwrap_or(NormalMode::Average), a),
-            None => normals::apply(loaded, mode.unwrap_or(NormalMode::File)),
-        }
+        cx.warnings
+            .borrow_mut()
+            .extend(file.warnings.iter().cloned());
+        // STL has no vertex normals: its welded vertices are smoothed only within the quick
+        // look's crease angle, so that a CAD part keeps its edges sharp.
+        let is_stl = mesh_file::Format::of_path(&path) == Some(mesh_file::Format::Stl);
+        let crease = crease.or((is_stl && mode.is_none() && !file.mesh.has_normals())
+            .then_some(crate::QUICK_LOOK_CREASE_DEGREES));
+        let mesh = match crease {
+            Some(a) => normals::with_creases(&file.mesh, mode.unwrap_or(NormalMode::Average), a),
+            None => normals::apply(file.mesh.clone(), mode.unwrap_or(NormalMode::File)),
+        };
+        let out = (Arc::new(mesh), Some(Arc::new(file)));
+        cache.insert(key, out.clone());
+        return Ok(out);
     } else {
         let mut primitive = Primitive::from_name(name).map_err(|e| {
             let hint = nearest(name, &Primitive::NAMES)
@@ -672,7 +792,7 @@ fn object_mesh(
             None => normals::apply(primitive.mesh(), mode.unwrap_or(NormalMode::Average)),
         }
     };
-    let mesh = Arc::new(mesh);
-    cache.insert(key, mesh.clone());
-    Ok(mesh)
+    let out = (Arc::new(mesh), None);
+    cache.insert(key, out.clone());
+    Ok(out)
 }

@@ -53,12 +53,21 @@ fn parse(
         let name = lib.to_string_lossy();
         let shown = files.path(&name);
         match files.read(&name) {
-            Ok(bytes) => tobj::load_mtl_buf(&mut bytes.as_slice()).inspect_err(|e| {
-                problems.borrow_mut().push(format!(
-                    "{}: {e}; its materials are replaced by the default material",
-                    shown.display()
-                ))
-            }),
+            Ok(bytes) => match mtl_colours(&bytes) {
+                Ok(mtl) => tobj::load_mtl_buf(&mut mtl.as_ref()).inspect_err(|e| {
+                    problems.borrow_mut().push(format!(
+                        "{}: {e}; its materials are replaced by the default material",
+                        shown.display()
+                    ))
+                }),
+                Err((line, message)) => {
+                    problems.borrow_mut().push(format!(
+                        "{}:{line}: {message}; its materials are replaced by the default material",
+                        shown.display()
+                    ));
+                    Err(tobj::LoadError::MaterialParseError)
+                }
+            },
             Err(e) => {
                 problems.borrow_mut().push(format!(
                     "{}: material library {} ({}); using the default material",
@@ -142,10 +151,55 @@ fn parse(
     })
 }
 
+/// The MTL file `bytes` with every colour statement (`Ka`, `Kd`, `Ks`, `Ke`) in the three
+/// numbers tobj requires: `Kd 0.5`, which the MTL format defines as `Kd 0.5 0.5 0.5`, is
+/// written out so; a colour of no number or two is an error at its 1-based line. tobj 4.0.5
+/// panics on a colour of fewer than three numbers (found by fuzzing).
+fn mtl_colours(bytes: &[u8]) -> Result<std::borrow::Cow<'_, [u8]>, (usize, String)> {
+    let colour = |line: &[u8]| {
+        let text = String::from_utf8_lossy(line);
+        let mut words = text.split_whitespace();
+        let key = words
+            .next()
+            .filter(|k| ["Ka", "Kd", "Ks", "Ke"].contains(k))?;
+        Some((
+            key.to_string(),
+            words.map(str::to_string).collect::<Vec<_>>(),
+        ))
+    };
+    let short = |line: &[u8]| colour(line).is_some_and(|(_, values)| values.len() < 3);
+    if !bytes.split(|&b| b == b'\n').any(short) {
+        return Ok(std::borrow::Cow::Borrowed(bytes));
+    }
+    let mut out = Vec::with_capacity(bytes.len() + 64);
+    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        match colour(line) {
+            Some((key, values)) if values.len() < 3 => {
+                let [r] = values.as_slice() else {
+                    return Err((
+                        i + 1,
+                        format!(
+                            "`{key}` needs three numbers (r g b) or one (grey); this line has {}",
+                            values.len()
+                        ),
+                    ));
+                };
+                out.extend_from_slice(format!("{key} {r} {r} {r}").as_bytes());
+            }
+            _ => out.extend_from_slice(line),
+        }
+    }
+    Ok(std::borrow::Cow::Owned(out))
+}
+
 /// An MTL material in the equation, exactly as the contract maps it: `Ka -> Oa` with `ka = 1`,
 /// `Kd -> Od` with `kd = 1`, `Ks -> Os` with `ks = 1`, `Ns -> n`, `Ke -> E`, `map_Kd` the
 /// texture. What a material leaves out: `Kd` 0.8 grey, `Ka` equal to `Kd`, `Ks` black (no
-/// highlight), `Ns` 32, `Ke` black. Transparency (`d`, `Tr`) is ignored.
+/// highlight), `Ns` 32, `Ke` black. `illum 0` and `illum 1` (the MTL illumination models
+/// without a highlight) give `ks = 0`. Transparency (`d`, `Tr`) is ignored.
 pub(crate) fn mtl_material(m: &tobj::Material, files: &dyn Files) -> FileMaterial {
     let v = |c: Option<[f32; 3]>| c.map(Vec3::from_array);
     let finite = |c: Vec3| {
@@ -166,7 +220,11 @@ pub(crate) fn mtl_material(m: &tobj::Material, files: &dyn Files) -> FileMateria
             emission: finite(v(m.emissive).unwrap_or(Vec3::ZERO)),
             ka: 1.0,
             kd: 1.0,
-            ks: 1.0,
+            ks: if matches!(m.illumination_model, Some(0 | 1)) {
+                0.0
+            } else {
+                1.0
+            },
             shininess: shininess.unwrap_or(32.0),
         },
         texture: m
@@ -436,6 +494,38 @@ impl Counts {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every name opens the same MTL text.
+    struct OneMtl(&'static str);
+
+    impl Files for OneMtl {
+        fn read(&self, _name: &str) -> std::io::Result<Vec<u8>> {
+            Ok(self.0.as_bytes().to_vec())
+        }
+        fn path(&self, name: &str) -> std::path::PathBuf {
+            name.into()
+        }
+    }
+
+    #[test]
+    fn an_mtl_colour_of_one_number_is_grey_and_of_two_a_warning() {
+        let obj = b"mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let grey = read(
+            Path::new("t.obj"),
+            obj,
+            &OneMtl("newmtl a\r\nKd 0.5\r\nKs 1 1 1\n"),
+        );
+        let grey = grey.unwrap();
+        assert!(grey.warnings.is_empty(), "{:?}", grey.warnings);
+        assert_eq!(grey.materials[0].material.diffuse_color, Vec3::splat(0.5));
+        assert_eq!(grey.materials[0].material.specular_color, Vec3::ONE);
+        // tobj 4.0.5 panicked on these (fuzzing found it): now the default material.
+        for mtl in ["newmtl a\nKa 0.1 0.2\n", "newmtl a\nKe\n"] {
+            let f = read(Path::new("t.obj"), obj, &OneMtl(mtl)).unwrap();
+            assert!(f.materials.is_empty());
+            assert!(f.warnings[0].starts_with("m.mtl:2: `K"), "{:?}", f.warnings);
+        }
+    }
 
     #[test]
     fn quads_are_triangulated_and_groups_merged() {
