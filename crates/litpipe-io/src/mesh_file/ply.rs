@@ -587,14 +587,17 @@ fn read_binary_fast(
 ) -> Result<Decoded, LoadError> {
     let big = header.encoding == Encoding::BinaryBigEndian;
     let n_faces = header.elements[plan.face].count;
-    let mut out = plan.decoded(plan.n_vertices, n_faces.saturating_mul(2));
+    let mut out = plan.decoded(plan.n_vertices, n_faces);
     let file_offset = |o: usize| (scan.body_start + o) as u64;
     let truncated = |o: usize, what: &str, index: usize| {
         LoadError::at_byte(
             path,
             file_offset(o),
             ErrorKind::Invalid,
-            format!("the file ends inside {what} {index} (it is truncated)"),
+            format!(
+                "the file ends inside {} {index} (it is truncated)",
+                escaped(what)
+            ),
         )
     };
     let mut pos = 0usize;
@@ -627,7 +630,17 @@ fn read_binary_fast(
             let mut v = [0f32; 23];
             for record in body[pos..pos + total].chunks_exact(size.max(1)) {
                 for (s, off, t, scale) in &fields {
-                    v[*s] = (scalar_at(&record[*off..], t, big) / scale) as f32;
+                    v[*s] = match t {
+                        ScalarType::Float => {
+                            let b: [u8; 4] = record[*off..*off + 4].try_into().unwrap_or([0; 4]);
+                            if big {
+                                f32::from_be_bytes(b)
+                            } else {
+                                f32::from_le_bytes(b)
+                            }
+                        }
+                        _ => (scalar_at(&record[*off..], t, big) / scale) as f32,
+                    };
                 }
                 out.push_vertex(plan, &v);
             }
@@ -645,51 +658,119 @@ fn read_binary_fast(
         }
         let is_face = k == plan.face;
         let mut corners: Vec<i64> = Vec::new();
-        for index in 0..element.count {
-            let start = pos;
-            for (name, p) in &element.properties {
-                match &p.data_type {
-                    PropertyType::Scalar(t) => {
-                        pos += scalar_size(t);
-                        if pos > body.len() {
-                            return Err(truncated(start, &element.name, index));
-                        }
-                    }
-                    PropertyType::List(count_type, item) => {
-                        let Some(&c) = body.get(pos) else {
-                            return Err(truncated(start, &element.name, index));
-                        };
-                        let n = match count_type {
-                            ScalarType::Char if (c as i8) < 0 => {
-                                return Err(LoadError::at_byte(
-                                    path,
-                                    file_offset(pos),
-                                    ErrorKind::Invalid,
-                                    format!(
-                                        "{} {index} has a list of {} entries",
-                                        element.name, c as i8
-                                    ),
-                                ));
-                            }
-                            _ => usize::from(c),
-                        };
-                        pos += 1;
-                        let item_size = scalar_size(item);
-                        let end = pos + n * item_size;
-                        if end > body.len() {
-                            return Err(truncated(start, &element.name, index));
-                        }
-                        if is_face && *name == plan.indices_name {
-                            corners.clear();
-                            corners.extend(
-                                body[pos..end]
-                                    .chunks_exact(item_size)
-                                    .map(|b| scalar_at(b, item, big) as i64),
-                            );
-                        }
+        // The common face record, a single list of 4-byte indices after a one-byte count,
+        // read in a tight loop; anything else goes property by property below.
+        let simple = is_face && element.properties.len() == 1;
+        let item = match element.properties.first().map(|(_, p)| &p.data_type) {
+            Some(PropertyType::List(
+                ScalarType::UChar,
+                t @ (ScalarType::Int | ScalarType::UInt),
+            )) => Some(t.clone()),
+            _ => None,
+        };
+        if let Some(item) = item.filter(|_| simple) {
+            let n_vertices = plan.n_vertices as u64;
+            let signed = item == ScalarType::Int;
+            let index_at = |o: usize| -> i64 {
+                let b: [u8; 4] = body[o..o + 4].try_into().unwrap_or([0; 4]);
+                let u = if big {
+                    u32::from_be_bytes(b)
+                } else {
+                    u32::from_le_bytes(b)
+                };
+                if signed {
+                    i64::from(u as i32)
+                } else {
+                    i64::from(u)
+                }
+            };
+            for index in 0..element.count {
+                let start = pos;
+                let Some(&c) = body.get(pos) else {
+                    return Err(truncated(start, &element.name, index));
+                };
+                let n = usize::from(c);
+                let end = pos + 1 + 4 * n;
+                if end > body.len() {
+                    return Err(truncated(start, &element.name, index));
+                }
+                if n == 3 {
+                    let t = [index_at(pos + 1), index_at(pos + 5), index_at(pos + 9)];
+                    if t.iter().all(|&i| (i as u64) < n_vertices) {
+                        out.triangles.push(t.map(|i| i as u32));
                         pos = end;
+                        continue;
                     }
                 }
+                corners.clear();
+                corners.extend((0..n).map(|j| index_at(pos + 1 + 4 * j)));
+                fan(
+                    index,
+                    corners.iter().copied(),
+                    plan.n_vertices,
+                    &mut out.triangles,
+                )
+                .map_err(|m| LoadError::at_byte(path, file_offset(start), ErrorKind::Invalid, m))?;
+                pos = end;
+            }
+            continue;
+        }
+        // Each property's size (scalars) or count and item types (lists), and whether it is
+        // the face's corners.
+        let steps: Vec<(Option<(ScalarType, ScalarType)>, usize, bool)> = element
+            .properties
+            .iter()
+            .map(|(name, p)| match &p.data_type {
+                PropertyType::Scalar(t) => (None, scalar_size(t), false),
+                PropertyType::List(c, t) => (
+                    Some((c.clone(), t.clone())),
+                    scalar_size(t),
+                    is_face && *name == plan.indices_name,
+                ),
+            })
+            .collect();
+        for index in 0..element.count {
+            let start = pos;
+            for (list, size, corners_here) in &steps {
+                let Some((count_type, item)) = list else {
+                    pos += size;
+                    if pos > body.len() {
+                        return Err(truncated(start, &element.name, index));
+                    }
+                    continue;
+                };
+                let Some(&c) = body.get(pos) else {
+                    return Err(truncated(start, &element.name, index));
+                };
+                let n = match count_type {
+                    ScalarType::Char if (c as i8) < 0 => {
+                        return Err(LoadError::at_byte(
+                            path,
+                            file_offset(pos),
+                            ErrorKind::Invalid,
+                            format!(
+                                "{} {index} has a list of {} entries",
+                                escaped(&element.name),
+                                c as i8
+                            ),
+                        ));
+                    }
+                    _ => usize::from(c),
+                };
+                pos += 1;
+                let end = pos + n * size;
+                if end > body.len() {
+                    return Err(truncated(start, &element.name, index));
+                }
+                if *corners_here {
+                    corners.clear();
+                    corners.extend(
+                        body[pos..end]
+                            .chunks_exact(*size)
+                            .map(|b| scalar_at(b, item, big) as i64),
+                    );
+                }
+                pos = end;
             }
             if is_face {
                 fan(
