@@ -578,6 +578,10 @@ fn color_scale(t: &ScalarType) -> f64 {
     }
 }
 
+/// How the direct reader walks one property of a record with lists: the list's count and item
+/// types (`None` for a scalar), the scalar's or item's size, and whether it is the corners.
+type Step = (Option<(ScalarType, ScalarType)>, usize, bool);
+
 fn read_binary_fast(
     path: &Path,
     header: &Header,
@@ -717,7 +721,7 @@ fn read_binary_fast(
         }
         // Each property's size (scalars) or count and item types (lists), and whether it is
         // the face's corners.
-        let steps: Vec<(Option<(ScalarType, ScalarType)>, usize, bool)> = element
+        let steps: Vec<Step> = element
             .properties
             .iter()
             .map(|(name, p)| match &p.data_type {
