@@ -265,28 +265,41 @@ fn read_ascii(
     Ok(corners)
 }
 
-/// A fast hash for welding keys (the bits of three `f32`s): two multiply-folds, enough to
-/// spread the low and high bits that hashbrown's buckets and tags use.
-#[derive(Default)]
-struct WeldHasher(u64);
+/// A welding key: the bits of a position's three `f32`s (12 bytes, so that a table entry with
+/// its index takes 16).
+#[derive(PartialEq, Eq, Clone, Copy)]
+struct Key([u32; 3]);
 
-impl Hasher for WeldHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    fn write_u128(&mut self, v: u128) {
+impl std::hash::Hash for Key {
+    /// Two multiply-folds over the 96 bits, which spread them over the low and high bits that
+    /// hashbrown's buckets and tags use; written as one `u64`.
+    fn hash<H: Hasher>(&self, state: &mut H) {
         let fold = |a: u64, b: u64| {
             let m = u128::from(a) * u128::from(b);
             (m as u64) ^ ((m >> 64) as u64)
         };
-        let lo = v as u64;
-        let hi = (v >> 64) as u64;
-        self.0 = fold(
+        let [x, y, z] = self.0;
+        let lo = u64::from(x) | u64::from(y) << 32;
+        state.write_u64(fold(
             lo ^ 0x243f_6a88_85a3_08d3,
-            fold(hi ^ 0x1319_8a2e_0370_7344, 0xa409_3822_299f_31d0) ^ self.0,
-        );
+            u64::from(z) ^ 0x1319_8a2e_0370_7344,
+        ));
+    }
+}
+
+/// The hasher of [`Key`]s, which hash themselves: it keeps the one `u64` written.
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        // Not used by `Key`; a plain FNV-1a for anything else.
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = v;
     }
     fn finish(&self) -> u64 {
         self.0
@@ -296,16 +309,14 @@ impl Hasher for WeldHasher {
 /// Welds identical corners: one vertex per distinct position, numbered in order of first use.
 fn weld(corners: &[[Vec3; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let bits = |x: f32| if x == 0.0 { 0 } else { x.to_bits() };
-    let mut index: HashMap<u128, u32, BuildHasherDefault<WeldHasher>> =
+    let mut index: HashMap<Key, u32, BuildHasherDefault<KeyHasher>> =
         HashMap::with_capacity_and_hasher(corners.len() / 2 + 16, Default::default());
     let mut positions = Vec::with_capacity(corners.len() / 2 + 16);
     let triangles = corners
         .iter()
         .map(|tri| {
             tri.map(|p| {
-                let key = u128::from(bits(p.x))
-                    | u128::from(bits(p.y)) << 32
-                    | u128::from(bits(p.z)) << 64;
+                let key = Key([bits(p.x), bits(p.y), bits(p.z)]);
                 *index.entry(key).or_insert_with(|| {
                     positions.push(p + Vec3::ZERO);
                     (positions.len() - 1) as u32
