@@ -31,6 +31,7 @@ use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{
     ElementDef, Encoding, Header, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType,
 };
+use std::collections::HashSet;
 use std::path::Path;
 
 /// Reads `bytes`, a PLY file; `path` names it in messages.
@@ -87,7 +88,10 @@ fn header_line(raw: &[u8]) -> String {
 fn scan_header(path: &Path, bytes: &[u8]) -> Result<Scan, LoadError> {
     let mut offset = 0;
     let mut line_no = 0;
-    let mut elements: Vec<(String, Vec<String>)> = Vec::new();
+    // Names seen, in sets: a header of a million properties must not take a million squared.
+    let mut elements: HashSet<String> = HashSet::new();
+    let mut element = String::new();
+    let mut properties: HashSet<String> = HashSet::new();
     let mut element_lines = Vec::new();
     let mut format_seen = false;
     while offset < bytes.len() {
@@ -136,23 +140,21 @@ fn scan_header(path: &Path, bytes: &[u8]) -> Result<Scan, LoadError> {
             }
             Some("element") => {
                 let name = words.get(1).copied().unwrap_or("").to_string();
-                if elements.iter().any(|(n, _)| *n == name) {
+                if !elements.insert(name.clone()) {
                     return bad(format!("element \"{}\" is declared twice", escaped(&name)));
                 }
-                elements.push((name, Vec::new()));
+                element = name;
+                properties.clear();
                 element_lines.push(line_no);
             }
             Some("property") => {
                 let name = words.last().copied().unwrap_or("").to_string();
-                if let Some((element, props)) = elements.last_mut() {
-                    if props.contains(&name) {
-                        return bad(format!(
-                            "property \"{}\" of element \"{}\" is declared twice",
-                            escaped(&name),
-                            escaped(element)
-                        ));
-                    }
-                    props.push(name);
+                if !elements.is_empty() && !properties.insert(name.clone()) {
+                    return bad(format!(
+                        "property \"{}\" of element \"{}\" is declared twice",
+                        escaped(&name),
+                        escaped(&element)
+                    ));
                 }
             }
             _ => {}
