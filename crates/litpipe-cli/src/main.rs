@@ -85,7 +85,7 @@ enum MeshCommand {
     /// Print a JSON report: triangles, vertices, degenerate triangles, duplicate vertices,
     /// non-manifold and boundary edges, faces wound against their neighbours, T-junctions.
     Check {
-        /// A mesh file (.obj).
+        /// A mesh file (.obj, .ply, .stl, .gltf, .glb).
         file: PathBuf,
         /// Distance below which two points count as one (default: 1e-5 of the bounding box's
         /// diagonal).
@@ -93,11 +93,11 @@ enum MeshCommand {
         tolerance: Option<f32>,
     },
     /// Weld duplicate vertices, split the long edge at every T-junction, recompute normals,
-    /// and write OBJ; prints a JSON summary.
+    /// and write OBJ, PLY or STL (by the output's extension); prints a JSON summary.
     Fix {
-        /// A mesh file (.obj).
+        /// A mesh file (.obj, .ply, .stl, .gltf, .glb).
         file: PathBuf,
-        /// Output OBJ file.
+        /// Output mesh file: .obj, .ply or .stl.
         #[arg(short, long)]
         output: PathBuf,
         /// Normals of the repaired mesh.

@@ -1,5 +1,6 @@
 //! `litpipe mesh check FILE` and `litpipe mesh fix FILE -o OUT`: the topology report as JSON,
-//! and the repair (weld, split T-junctions, recompute normals) written as OBJ.
+//! and the repair (weld, split T-junctions, recompute normals) written as OBJ, PLY or STL by
+//! the output's extension.
 
 use litpipe::topology::{self, Report};
 use litpipe::{Mesh, NormalMode, normals};
@@ -128,7 +129,7 @@ pub fn fix(
         crease_angle.map_or(String::new(), |a| format!(", crease angle {a}")),
     )
     .to_lowercase();
-    litpipe_io::obj_writer::write_obj(output, &fixed, &comment)
+    litpipe_io::mesh_writer::write_mesh(output, &fixed, &comment)
         .map_err(|e: LoadError| e.to_string())?;
     Ok(json!({
         "file": file.display().to_string(),

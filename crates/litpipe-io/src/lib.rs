@@ -2,7 +2,8 @@
 //!
 //! - [`scene_file`]: TOML scenes in the scene contract's format, with errors that point at the
 //!   line and column and suggest the nearest valid key;
-//! - [`mesh_file`]: OBJ (with MTL), PLY, STL, glTF and GLB meshes; [`obj_writer`] writes OBJ;
+//! - [`mesh_file`]: OBJ (with MTL), PLY, STL, glTF and GLB meshes; [`mesh_writer`] writes
+//!   OBJ ([`obj_writer`]), PLY and STL;
 //! - [`image`]: PNG files, written atomically;
 //! - [`framing`]: a default camera, lights and material for any mesh;
 //! - [`default_scene`]: the lecture's room (slides 19 and 20), embedded.
@@ -13,6 +14,7 @@ pub mod error;
 pub mod framing;
 pub mod image;
 pub mod mesh_file;
+pub mod mesh_writer;
 pub mod obj_writer;
 pub mod scene_file;
 

@@ -1,5 +1,6 @@
-//! Writing meshes as Wavefront OBJ: `v` lines, `vn` lines when the mesh has normals, and one
-//! `f` line per triangle (1-based, `v//vn` with normals). Coordinates are written in Rust's
+//! Writing meshes as Wavefront OBJ: `v` lines (`v x y z r g b` with vertex colours), `vt`
+//! lines with texture coordinates, `vn` lines with normals, and one `f` line per triangle
+//! (1-based, `v/vt/vn` with what the mesh has). Coordinates are written in Rust's
 //! shortest round-trip form, so reading the file back gives the same `f32` values.
 
 use crate::error::LoadError;
@@ -13,19 +14,26 @@ pub fn obj_text(mesh: &Mesh, comment: &str) -> String {
     for line in comment.lines() {
         let _ = writeln!(s, "# {line}");
     }
-    for p in mesh.positions() {
-        let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
+    for (i, p) in mesh.positions().iter().enumerate() {
+        let _ = match mesh.colors().get(i) {
+            Some(c) => writeln!(s, "v {} {} {} {} {} {}", p.x, p.y, p.z, c.x, c.y, c.z),
+            None => writeln!(s, "v {} {} {}", p.x, p.y, p.z),
+        };
+    }
+    for t in mesh.uvs() {
+        let _ = writeln!(s, "vt {} {}", t.x, t.y);
     }
     for n in mesh.normals() {
         let _ = writeln!(s, "vn {} {} {}", n.x, n.y, n.z);
     }
-    let with_normals = mesh.has_normals();
+    let (with_uvs, with_normals) = (!mesh.uvs().is_empty(), mesh.has_normals());
     for t in mesh.triangles() {
         let [a, b, c] = t.map(|i| i + 1);
-        let _ = if with_normals {
-            writeln!(s, "f {a}//{a} {b}//{b} {c}//{c}")
-        } else {
-            writeln!(s, "f {a} {b} {c}")
+        let _ = match (with_uvs, with_normals) {
+            (false, true) => writeln!(s, "f {a}//{a} {b}//{b} {c}//{c}"),
+            (true, true) => writeln!(s, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}"),
+            (true, false) => writeln!(s, "f {a}/{a} {b}/{b} {c}/{c}"),
+            (false, false) => writeln!(s, "f {a} {b} {c}"),
         };
     }
     s
