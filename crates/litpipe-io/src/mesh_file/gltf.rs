@@ -1,15 +1,913 @@
-//! glTF 2.0 and GLB files (being written).
+//! glTF 2.0 files, as JSON (`.gltf`) or in the binary container (`.glb`, told by its magic
+//! `glTF`, not by the extension), through the `gltf` crate's JSON model (`gltf::json`).
+//!
+//! What is read: the default scene (or scene 0, or with no scenes every root node), with its
+//! hierarchy of `matrix` or TRS transforms composed parent × child and applied to the
+//! positions (normals by the inverse transpose, renormalised; a node whose world matrix
+//! mirrors, with a negative determinant, has its triangles' winding flipped so that front
+//! faces stay counter-clockwise). A mesh used by several nodes is drawn once per node. Every
+//! triangle primitive (`TRIANGLES`, `TRIANGLE_STRIP`, `TRIANGLE_FAN`; points and lines are
+//! skipped with a warning), indexed by u8, u16 or u32 or not at all, with `POSITION`,
+//! `NORMAL`, `COLOR_0` (alpha dropped) and `TEXCOORD_0` (flipped to `v' = 1 - v`, since the
+//! core's `(0, 0)` is the image's bottom-left and glTF's its top-left), as floats or
+//! normalized integers (and plain integers, `KHR_mesh_quantization`), dense or sparse. All
+//! primitives are merged into one mesh with one material id per triangle; the materials are
+//! mapped onto the lecture's equation as `docs/gltf-materials.md` says (see [`material`]).
+//!
+//! Ignored: cameras, lights, skins, morph targets, animations (the rest pose is drawn), alpha
+//! modes (everything is opaque), texture coordinates other than `TEXCOORD_0`, and
+//! `KHR_texture_transform` (read, not applied: textures are not applied yet).
+//!
+//! Hostile files: the JSON is deserialised by serde into `gltf::json::Root` without the
+//! crate's validation (which indexes `accessors` with a POSITION index it has not checked, and
+//! rejects the legacy `"byteStride": 0`); every index this reader follows is looked up with
+//! `get`, every accessor is checked against its view and every view against its buffer, every
+//! buffer's `byteLength` against the bytes present, all before reading. The node hierarchy
+//! must be a forest (a node reached twice is an error, so cycles and exponential sharing are
+//! too), and the drawn mesh may have at most [`MAX_ELEMENTS`] vertices and triangles.
+
+mod accessor;
+mod material;
+#[cfg(test)]
+mod tests;
 
 use super::{Files, MeshFile};
-use crate::error::{ErrorKind, LoadError};
+use crate::error::{ErrorKind, LoadError, escaped};
+use accessor::{Layout, Span, float_decoder, index_decoder};
+use gltf::json;
+use json::accessor::Type;
+use json::mesh::{Mode, Semantic};
+use json::validation::Checked;
+use litpipe::Mesh;
+use litpipe::glam::{Mat3, Mat4, Quat, Vec2, Vec3};
+use std::borrow::Cow;
 use std::path::Path;
+
+/// At most this many vertices, and as many triangles, are drawn from one file (2^27): a bound
+/// on what instancing can multiply a small file into.
+pub(crate) const MAX_ELEMENTS: usize = 1 << 27;
+
+/// The extensions that litpipe reads, or that change nothing it reads, when a file requires
+/// them.
+const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_unlit",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+];
+
+/// What the checks need: the file's name for messages, its JSON, and the limits.
+struct Ctx<'a> {
+    path: &'a Path,
+    root: &'a json::Root,
+    limits: Limits,
+}
+
+/// Bounds on what a file can make the reader allocate beyond its own bytes.
+#[derive(Debug, Clone, Copy)]
+struct Limits {
+    /// Bytes of zeros that sparse accessors without a buffer view may declare: 64 times the
+    /// file's size, plus 1 MiB.
+    zeros: usize,
+}
+
+impl Ctx<'_> {
+    fn invalid(&self, message: impl Into<String>) -> LoadError {
+        LoadError::new(self.path, ErrorKind::Invalid, message)
+    }
+
+    /// Checks that `count` elements of `element` bytes at `offset` in buffer view `view`, `stride`
+    /// apart (the view's `byteStride` where `strided`, else tightly packed), fit in the view,
+    /// and the view in its buffer's declared length. `user` names the reader in messages.
+    fn span(
+        &self,
+        user: &str,
+        view: usize,
+        offset: u128,
+        count: u128,
+        element: u128,
+        strided: bool,
+    ) -> Result<Span, LoadError> {
+        let Some(v) = self.root.buffer_views.get(view) else {
+            return Err(self.invalid(format!(
+                "{user}: bufferView {view} does not exist (the file has {})",
+                self.root.buffer_views.len()
+            )));
+        };
+        let (view_start, view_len) = self.view_range(view, v)?;
+        let stride = match v.byte_stride {
+            Some(s) if strided && s.0 != 0 => s.0 as u128,
+            _ => element,
+        };
+        if stride < element {
+            return Err(self.invalid(format!(
+                "bufferViews[{view}]: byteStride {stride} is less than the {element} bytes of \
+                 an element of {user}"
+            )));
+        }
+        let need = match count {
+            0 => 0,
+            n => offset + stride * (n - 1) + element,
+        };
+        if need > view_len {
+            return Err(self.invalid(format!(
+                "{user}: count {count} needs {need} bytes but bufferView {view} has {view_len}"
+            )));
+        }
+        Ok(Span {
+            buffer: v.buffer.value(),
+            offset: (view_start + offset) as usize,
+            stride: stride as usize,
+        })
+    }
+
+    /// The start and length of buffer view `index` in its buffer, checked against the buffer's
+    /// declared length.
+    fn view_range(&self, index: usize, v: &json::buffer::View) -> Result<(u128, u128), LoadError> {
+        let b = v.buffer.value();
+        let Some(buffer) = self.root.buffers.get(b) else {
+            return Err(self.invalid(format!(
+                "bufferViews[{index}]: buffer {b} does not exist (the file has {})",
+                self.root.buffers.len()
+            )));
+        };
+        let start = v.byte_offset.map_or(0, |o| u128::from(o.0));
+        let len = u128::from(v.byte_length.0);
+        let buffer_len = u128::from(buffer.byte_length.0);
+        if start + len > buffer_len {
+            return Err(self.invalid(format!(
+                "bufferViews[{index}]: bytes {start} to {} are past the end of buffer {b}, \
+                 whose byteLength is {buffer_len}",
+                start + len
+            )));
+        }
+        Ok((start, len))
+    }
+}
 
 /// Reads `bytes`, a glTF JSON or GLB file; `path` names it in messages and `files` opens its
 /// external buffers and images.
-pub(crate) fn read(path: &Path, _bytes: &[u8], _files: &dyn Files) -> Result<MeshFile, LoadError> {
-    Err(LoadError::new(
+pub(crate) fn read(path: &Path, bytes: &[u8], files: &dyn Files) -> Result<MeshFile, LoadError> {
+    let (json_bytes, json_at, bin) = if bytes.starts_with(b"glTF") {
+        let glb = glb(path, bytes)?;
+        (glb.json, Some(glb.json_at), glb.bin)
+    } else {
+        let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+        (text, None, None)
+    };
+    let root = parse_json(path, json_bytes, json_at)?;
+    check_extensions(path, &root)?;
+    let ctx = Ctx {
         path,
-        ErrorKind::Invalid,
-        "glTF files are not read yet",
-    ))
+        root: &root,
+        limits: Limits {
+            zeros: bytes.len().saturating_mul(64).saturating_add(1 << 20),
+        },
+    };
+    let draws = draws(&ctx)?;
+    let mut warnings = Vec::new();
+    let plans = plan(&ctx, &draws, &mut warnings)?;
+
+    // The buffers: the geometry's must all be there; an image's missing buffer only loses the
+    // texture.
+    let mut needed = vec![false; root.buffers.len()];
+    for p in &plans {
+        for b in p.layouts().flat_map(Layout::buffers) {
+            needed[b] = true;
+        }
+    }
+    let mut loaded: Vec<Option<Cow<[u8]>>> = vec![None; root.buffers.len()];
+    for (i, _) in needed.iter().enumerate().filter(|(_, n)| **n) {
+        loaded[i] = Some(load_buffer(&ctx, i, bin, files)?);
+    }
+    for b in material::image_buffers(&ctx) {
+        if loaded[b].is_none() {
+            match load_buffer(&ctx, b, bin, files) {
+                Ok(data) => loaded[b] = Some(data),
+                Err(e) => warnings.push(format!("{e}; the textures in it are not kept")),
+            }
+        }
+    }
+    let buffers: Vec<&[u8]> = loaded.iter().map(|b| b.as_deref().unwrap_or(&[])).collect();
+    let have: Vec<bool> = loaded.iter().map(Option::is_some).collect();
+
+    let mut materials: Vec<super::FileMaterial> = root
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| material::convert(&ctx, i, m, &buffers, &have, files, &mut warnings))
+        .collect();
+    let default_id = materials.len() as u32;
+    let mut mesh = assemble(&ctx, &draws, &plans, &buffers, default_id)?;
+    if mesh.material_ids.contains(&default_id) {
+        materials.push(material::default_material());
+    }
+    if mesh.material_ids.iter().all(|&i| i == 0) {
+        mesh.material_ids.clear();
+    }
+    Ok(MeshFile {
+        mesh: mesh.mesh,
+        material_ids: mesh.material_ids,
+        materials,
+        warnings,
+    })
+}
+
+/// A GLB file's chunks.
+struct Glb<'a> {
+    json: &'a [u8],
+    /// The byte offset of the JSON chunk's data in the file.
+    json_at: u64,
+    bin: Option<&'a [u8]>,
+}
+
+const CHUNK_JSON: u32 = 0x4E4F_534A;
+const CHUNK_BIN: u32 = 0x004E_4942;
+
+/// Splits a GLB file into its JSON and BIN chunks, checking every length.
+fn glb<'a>(path: &Path, bytes: &'a [u8]) -> Result<Glb<'a>, LoadError> {
+    let bad = |at: usize, message: String| {
+        LoadError::at_byte(path, at as u64, ErrorKind::Invalid, message)
+    };
+    let word = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(bad(
+            bytes.len(),
+            format!(
+                "the GLB header needs 12 bytes but the file has {}",
+                bytes.len()
+            ),
+        ));
+    };
+    if version != 2 {
+        return Err(bad(
+            4,
+            format!("GLB version {version}; litpipe reads version 2"),
+        ));
+    }
+    let length = length as usize;
+    if length > bytes.len() {
+        return Err(bad(
+            8,
+            format!(
+                "the GLB header declares {length} bytes but the file has {}",
+                bytes.len()
+            ),
+        ));
+    }
+    let bytes = &bytes[..length];
+    let mut at = 12;
+    let mut json = None;
+    let mut bin = None;
+    while at < length {
+        let header = if at + 8 <= length {
+            (word(at), word(at + 4))
+        } else {
+            (None, None)
+        };
+        let (Some(len), Some(kind)) = header else {
+            return Err(bad(
+                at,
+                format!(
+                    "a GLB chunk header needs 8 bytes but {} are left",
+                    length - at
+                ),
+            ));
+        };
+        let len = len as usize;
+        if !len.is_multiple_of(4) {
+            return Err(bad(
+                at,
+                format!("GLB chunk length {len} is not a multiple of 4"),
+            ));
+        }
+        let start = at + 8;
+        if len > length - start {
+            return Err(bad(
+                at,
+                format!(
+                    "a GLB chunk of {len} bytes runs past the end of the file ({length} bytes)"
+                ),
+            ));
+        }
+        let data = &bytes[start..start + len];
+        match kind {
+            CHUNK_JSON if json.is_none() => json = Some((data, start as u64)),
+            _ if json.is_none() => {
+                return Err(bad(at, "the first GLB chunk is not JSON".to_string()));
+            }
+            CHUNK_BIN if bin.is_none() => bin = Some(data),
+            // Other chunks (and repeated ones) are to be ignored.
+            _ => {}
+        }
+        at = start + len;
+    }
+    let Some((json, json_at)) = json else {
+        return Err(bad(12, "the GLB file has no JSON chunk".to_string()));
+    };
+    Ok(Glb { json, json_at, bin })
+}
+
+/// Deserialises the JSON; `at` is the byte offset of the JSON in a GLB file.
+fn parse_json(path: &Path, json: &[u8], at: Option<u64>) -> Result<json::Root, LoadError> {
+    let mut root: json::Root = json::deserialize::from_slice(json).map_err(|e| {
+        let mut message = e.to_string();
+        if let Some(cut) = message.rfind(" at line ") {
+            message.truncate(cut);
+        }
+        let message = format!("invalid glTF JSON: {}", escaped(&message));
+        match (e.line(), at) {
+            (0, _) => LoadError::new(path, ErrorKind::Invalid, message),
+            (line, None) => LoadError {
+                location: Some((line, e.column().max(1))),
+                ..LoadError::new(path, ErrorKind::Invalid, message)
+            },
+            (line, Some(at)) => {
+                let offset = offset_of(json, line, e.column());
+                LoadError::at_byte(path, at + offset as u64, ErrorKind::Invalid, message)
+            }
+        }
+    })?;
+    // The legacy "byteStride": 0 means tightly packed, as no byteStride does.
+    for view in &mut root.buffer_views {
+        if view.byte_stride.is_some_and(|s| s.0 == 0) {
+            view.byte_stride = None;
+        }
+    }
+    Ok(root)
+}
+
+/// The byte offset of 1-based `line` and `column` in `text`.
+fn offset_of(text: &[u8], line: usize, column: usize) -> usize {
+    let start = if line <= 1 {
+        0
+    } else {
+        text.iter()
+            .enumerate()
+            .filter(|(_, b)| **b == b'\n')
+            .nth(line - 2)
+            .map_or(text.len(), |(i, _)| i + 1)
+    };
+    (start + column.saturating_sub(1)).min(text.len())
+}
+
+fn check_extensions(path: &Path, root: &json::Root) -> Result<(), LoadError> {
+    for (i, name) in root.extensions_required.iter().enumerate() {
+        if !SUPPORTED_EXTENSIONS.contains(&name.as_str()) {
+            return Err(LoadError::new(
+                path,
+                ErrorKind::Invalid,
+                format!(
+                    "extensionsRequired[{i}]: the file requires the extension \"{}\", which \
+                     litpipe does not read (it reads {})",
+                    escaped(name),
+                    SUPPORTED_EXTENSIONS.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A buffer's bytes: the GLB BIN chunk, a data URI's, or an external file's, checked to hold
+/// at least its `byteLength` and cut to it.
+fn load_buffer<'a>(
+    ctx: &Ctx,
+    index: usize,
+    bin: Option<&'a [u8]>,
+    files: &dyn Files,
+) -> Result<Cow<'a, [u8]>, LoadError> {
+    let buffer = &ctx.root.buffers[index];
+    let me = format!("buffers[{index}]");
+    let data: Cow<[u8]> = match buffer.uri.as_deref() {
+        None => match bin {
+            Some(bin) if index == 0 => Cow::Borrowed(bin),
+            Some(_) => {
+                return Err(ctx.invalid(format!(
+                    "{me} has no uri, and only buffer 0 can be the GLB's BIN chunk"
+                )));
+            }
+            None => {
+                return Err(
+                    ctx.invalid(format!("{me} has no uri and the file has no GLB BIN chunk"))
+                );
+            }
+        },
+        Some(uri) => match data_uri(uri) {
+            Some(parsed) => Cow::Owned(
+                parsed
+                    .map_err(|e| ctx.invalid(format!("{me}: the data URI {e}")))?
+                    .1,
+            ),
+            None => {
+                let name = uri_path(uri);
+                let shown = files.path(&name);
+                let data = files.read(&name).map_err(|e| {
+                    let io = LoadError::io(&shown, &e);
+                    let message = format!(
+                        "{me}: cannot read \"{}\": {}",
+                        escaped(&shown.display().to_string()),
+                        io.message
+                    );
+                    LoadError::new(ctx.path, io.kind, message)
+                })?;
+                Cow::Owned(data)
+            }
+        },
+    };
+    let declared = buffer.byte_length.0;
+    if (data.len() as u64) < declared {
+        return Err(ctx.invalid(format!(
+            "{me}: byteLength is {declared} but the buffer has {} bytes",
+            data.len()
+        )));
+    }
+    Ok(match data {
+        Cow::Borrowed(b) => Cow::Borrowed(&b[..declared as usize]),
+        Cow::Owned(mut v) => {
+            v.truncate(declared as usize);
+            Cow::Owned(v)
+        }
+    })
+}
+
+/// A data URI's MIME type (where it gives one) and bytes.
+type DataUri = (Option<String>, Vec<u8>);
+
+/// A `data:` URI's MIME type and bytes (`None` when `uri` is not a data URI), or what is
+/// wrong with it.
+fn data_uri(uri: &str) -> Option<Result<DataUri, String>> {
+    use base64::Engine;
+    let rest = uri.strip_prefix("data:")?;
+    let Some((meta, payload)) = rest.split_once(',') else {
+        return Some(Err("has no comma".to_string()));
+    };
+    let Some(mime) = meta.strip_suffix(";base64") else {
+        return Some(Err("is not base64 (no \";base64\")".to_string()));
+    };
+    let mime = mime.split(';').next().filter(|m| !m.is_empty());
+    let engine = base64::engine::GeneralPurpose::new(
+        &base64::alphabet::STANDARD,
+        base64::engine::GeneralPurposeConfig::new()
+            .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent)
+            .with_decode_allow_trailing_bits(true),
+    );
+    Some(
+        engine
+            .decode(payload.trim_end())
+            .map(|data| (mime.map(str::to_string), data))
+            .map_err(|e| format!("is not valid base64 ({e})")),
+    )
+}
+
+/// A relative URI as a file name: percent-decoded.
+fn uri_path(uri: &str) -> String {
+    percent_encoding::percent_decode_str(uri)
+        .decode_utf8_lossy()
+        .into_owned()
+}
+
+/// One node's mesh, to be drawn with the node's world matrix.
+struct Draw {
+    node: usize,
+    mesh: usize,
+    world: Mat4,
+}
+
+/// The meshes the scene draws, with their world matrices, in the order of a depth-first walk
+/// of the nodes (children in the order they are listed).
+fn draws(ctx: &Ctx) -> Result<Vec<Draw>, LoadError> {
+    let root = ctx.root;
+    let n = root.nodes.len();
+    let check_node = |user: &str, i: usize| {
+        if i < n {
+            Ok(i)
+        } else {
+            Err(ctx.invalid(format!(
+                "{user}: node {i} does not exist (the file has {n})"
+            )))
+        }
+    };
+    let scene_index = match root.scene {
+        Some(s) => Some(s.value()),
+        None if !root.scenes.is_empty() => Some(0),
+        None => None,
+    };
+    let roots: Vec<usize> = match scene_index {
+        Some(s) => {
+            let Some(scene) = root.scenes.get(s) else {
+                return Err(ctx.invalid(format!(
+                    "scene: scene {s} does not exist (the file has {})",
+                    root.scenes.len()
+                )));
+            };
+            let user = format!("scenes[{s}].nodes");
+            scene
+                .nodes
+                .iter()
+                .map(|i| check_node(&user, i.value()))
+                .collect::<Result<_, _>>()?
+        }
+        None => {
+            // No scene: every node that is no node's child.
+            let mut child = vec![false; n];
+            for node in &root.nodes {
+                for c in node.children.iter().flatten() {
+                    if let Some(slot) = child.get_mut(c.value()) {
+                        *slot = true;
+                    }
+                }
+            }
+            (0..n).filter(|&i| !child[i]).collect()
+        }
+    };
+    let mut seen = vec![false; n];
+    let mut out = Vec::new();
+    let mut stack: Vec<(usize, Mat4)> = roots.iter().rev().map(|&i| (i, Mat4::IDENTITY)).collect();
+    while let Some((i, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[i], true) {
+            return Err(ctx.invalid(format!(
+                "nodes[{i}] is reached twice from the scene: the node hierarchy must be a tree"
+            )));
+        }
+        let node = &root.nodes[i];
+        let world = parent * local_matrix(ctx, i, node)?;
+        if let Some(m) = node.mesh {
+            let m = m.value();
+            if m >= root.meshes.len() {
+                return Err(ctx.invalid(format!(
+                    "nodes[{i}].mesh: mesh {m} does not exist (the file has {})",
+                    root.meshes.len()
+                )));
+            }
+            out.push(Draw {
+                node: i,
+                mesh: m,
+                world,
+            });
+        }
+        let user = format!("nodes[{i}].children");
+        for c in node.children.iter().flatten().rev() {
+            stack.push((check_node(&user, c.value())?, world));
+        }
+    }
+    Ok(out)
+}
+
+/// A node's local matrix: its `matrix`, or translation × rotation × scale.
+fn local_matrix(ctx: &Ctx, i: usize, node: &json::Node) -> Result<Mat4, LoadError> {
+    let not_finite = |what: &str| ctx.invalid(format!("nodes[{i}].{what} is not finite"));
+    if let Some(m) = node.matrix {
+        if !m.iter().all(|x| x.is_finite()) {
+            return Err(not_finite("matrix"));
+        }
+        return Ok(Mat4::from_cols_array(&m));
+    }
+    let t = Vec3::from_array(node.translation.unwrap_or([0.0; 3]));
+    let s = Vec3::from_array(node.scale.unwrap_or([1.0; 3]));
+    let r = node.rotation.map_or([0.0, 0.0, 0.0, 1.0], |q| q.0);
+    if !t.is_finite() {
+        return Err(not_finite("translation"));
+    }
+    if !s.is_finite() {
+        return Err(not_finite("scale"));
+    }
+    if !r.iter().all(|x| x.is_finite()) {
+        return Err(not_finite("rotation"));
+    }
+    let q = Quat::from_array(r);
+    let q = if q.length_squared() > 0.0 {
+        q.normalize()
+    } else {
+        Quat::IDENTITY
+    };
+    Ok(Mat4::from_scale_rotation_translation(s, q, t))
+}
+
+/// A triangle primitive, checked and ready to read.
+struct Plan {
+    draw: usize,
+    mesh: usize,
+    primitive: usize,
+    mode: Mode,
+    positions: Layout,
+    normals: Option<Layout>,
+    colors: Option<Layout>,
+    uvs: Option<Layout>,
+    indices: Option<Layout>,
+    material: Option<u32>,
+}
+
+impl Plan {
+    fn layouts(&self) -> impl Iterator<Item = &Layout> {
+        std::iter::once(&self.positions)
+            .chain(&self.normals)
+            .chain(&self.colors)
+            .chain(&self.uvs)
+            .chain(&self.indices)
+    }
+
+    /// How many corners the primitive lists.
+    fn corners(&self) -> usize {
+        self.indices.as_ref().unwrap_or(&self.positions).count
+    }
+
+    /// How many triangles the corners make (before degenerate strip triangles are dropped).
+    fn triangles(&self) -> usize {
+        match self.mode {
+            Mode::Triangles => self.corners() / 3,
+            _ => self.corners().saturating_sub(2),
+        }
+    }
+
+    fn name(&self) -> String {
+        format!("meshes[{}].primitives[{}]", self.mesh, self.primitive)
+    }
+}
+
+/// Checks every triangle primitive the scene draws (their accessors against their views, the
+/// views against the buffers' declared lengths), and the size of the whole.
+fn plan(ctx: &Ctx, draws: &[Draw], warnings: &mut Vec<String>) -> Result<Vec<Plan>, LoadError> {
+    let root = ctx.root;
+    let mut plans = Vec::new();
+    let mut skipped = 0;
+    let (mut vertices, mut triangles) = (0usize, 0usize);
+    for (d, draw) in draws.iter().enumerate() {
+        let mesh = &root.meshes[draw.mesh];
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let me = format!("meshes[{}].primitives[{p}]", draw.mesh);
+            let mode = match prim.mode {
+                Checked::Valid(m @ (Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan)) => {
+                    m
+                }
+                Checked::Valid(_) => {
+                    skipped += 1;
+                    continue;
+                }
+                Checked::Invalid => {
+                    return Err(ctx.invalid(format!("{me}.mode is not a glTF primitive mode")));
+                }
+            };
+            let attribute = |semantic: Semantic, name: &str, types: &[Type]| {
+                prim.attributes
+                    .get(&Checked::Valid(semantic))
+                    .map(|a| Layout::of(ctx, &format!("{me}.attributes.{name}"), a.value(), types))
+                    .transpose()
+            };
+            let Some(positions) = attribute(Semantic::Positions, "POSITION", &[Type::Vec3])? else {
+                return Err(ctx.invalid(format!("{me} has no POSITION attribute")));
+            };
+            let normals = attribute(Semantic::Normals, "NORMAL", &[Type::Vec3])?;
+            let colors = attribute(Semantic::Colors(0), "COLOR_0", &[Type::Vec3, Type::Vec4])?;
+            let uvs = attribute(Semantic::TexCoords(0), "TEXCOORD_0", &[Type::Vec2])?;
+            for (name, layout) in [
+                ("NORMAL", &normals),
+                ("COLOR_0", &colors),
+                ("TEXCOORD_0", &uvs),
+            ] {
+                if let Some(l) = layout
+                    && l.count != positions.count
+                {
+                    return Err(ctx.invalid(format!(
+                        "{me}.attributes.{name}: accessor {} has {} elements but POSITION has {}",
+                        l.index, l.count, positions.count
+                    )));
+                }
+            }
+            let indices = prim
+                .indices
+                .map(|i| Layout::of(ctx, &format!("{me}.indices"), i.value(), &[Type::Scalar]))
+                .transpose()?;
+            if let Some(l) = &indices
+                && index_decoder(l.component_type).is_none()
+            {
+                return Err(ctx.invalid(format!(
+                    "{me}.indices: accessor {} is not of unsigned bytes, shorts or ints",
+                    l.index
+                )));
+            }
+            let material = match prim.material {
+                None => None,
+                Some(m) if m.value() < root.materials.len() => Some(m.value() as u32),
+                Some(m) => {
+                    return Err(ctx.invalid(format!(
+                        "{me}.material: material {} does not exist (the file has {})",
+                        m.value(),
+                        root.materials.len()
+                    )));
+                }
+            };
+            let plan = Plan {
+                draw: d,
+                mesh: draw.mesh,
+                primitive: p,
+                mode,
+                positions,
+                normals,
+                colors,
+                uvs,
+                indices,
+                material,
+            };
+            vertices = vertices.saturating_add(plan.positions.count);
+            triangles = triangles.saturating_add(plan.triangles());
+            if vertices > MAX_ELEMENTS || triangles > MAX_ELEMENTS {
+                return Err(ctx.invalid(format!(
+                    "the scene draws more than {MAX_ELEMENTS} vertices or triangles (at {me}, \
+                     drawn by nodes[{}]); litpipe reads at most that many",
+                    draw.node
+                )));
+            }
+            plans.push(plan);
+        }
+    }
+    if skipped > 0 {
+        warnings.push(format!(
+            "{}: {skipped} point or line primitive(s) skipped: litpipe draws triangles",
+            ctx.path.display()
+        ));
+    }
+    if plans.is_empty() || triangles == 0 {
+        return Err(ctx.invalid("the glTF scene has no triangles"));
+    }
+    Ok(plans)
+}
+
+/// The merged mesh and its triangles' material ids.
+struct Assembled {
+    mesh: Mesh,
+    material_ids: Vec<u32>,
+}
+
+/// Reads every planned primitive and merges them.
+fn assemble(
+    ctx: &Ctx,
+    draws: &[Draw],
+    plans: &[Plan],
+    buffers: &[&[u8]],
+    default_id: u32,
+) -> Result<Assembled, LoadError> {
+    let any_normals = plans.iter().any(|p| p.normals.is_some());
+    let any_colors = plans.iter().any(|p| p.colors.is_some());
+    let any_uvs = plans.iter().any(|p| p.uvs.is_some());
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut normals: Vec<Vec3> = Vec::new();
+    let mut colors: Vec<Vec3> = Vec::new();
+    let mut uvs: Vec<Vec2> = Vec::new();
+    let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut material_ids: Vec<u32> = Vec::new();
+    for plan in plans {
+        let world = draws[plan.draw].world;
+        let me = plan.name();
+        let base = positions.len() as u32;
+        let floats = |l: &Layout| float_decoder(l.component_type, l.normalized);
+
+        let p = &plan.positions;
+        let raw: Vec<[f32; 3]> = p.read(ctx, buffers, floats(p), 0.0)?;
+        if let Some(k) = raw.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+            let v = raw[k];
+            return Err(ctx.invalid(format!(
+                "accessors[{}] (POSITION of {me}): element {k} is not finite ({}, {}, {})",
+                p.index, v[0], v[1], v[2]
+            )));
+        }
+        let start = positions.len();
+        positions.extend(
+            raw.iter()
+                .map(|&v| world.transform_point3(Vec3::from_array(v))),
+        );
+        let count = raw.len();
+        drop(raw);
+
+        // Corners and triangles, wound counter-clockwise in the world.
+        let corners: Vec<u32> = match &plan.indices {
+            Some(l) => {
+                let decode = index_decoder(l.component_type).unwrap_or(|_| u32::MAX);
+                let idx: Vec<[u32; 1]> = l.read(ctx, buffers, decode, 0)?;
+                let mut out = Vec::with_capacity(idx.len());
+                for (k, [i]) in idx.into_iter().enumerate() {
+                    if i as usize >= count {
+                        return Err(ctx.invalid(format!(
+                            "{me}: index {i} (at position {k} of accessors[{}]) is out of range: \
+                             the primitive has {count} vertices",
+                            l.index
+                        )));
+                    }
+                    out.push(i);
+                }
+                out
+            }
+            None => (0..count as u32).collect(),
+        };
+        let mirrored = Mat3::from_mat4(world).determinant() < 0.0;
+        let first_triangle = triangles.len();
+        let mut push = |a: u32, b: u32, c: u32| {
+            let t = if mirrored { [a, c, b] } else { [a, b, c] };
+            triangles.push(t.map(|i| i + base));
+        };
+        match plan.mode {
+            Mode::TriangleStrip => {
+                // glTF: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}); the degenerate ones
+                // that join strips are dropped.
+                for i in 0..corners.len().saturating_sub(2) {
+                    let (a, b, c) = (corners[i], corners[i + 1 + i % 2], corners[i + 2 - i % 2]);
+                    if a != b && b != c && a != c {
+                        push(a, b, c);
+                    }
+                }
+            }
+            Mode::TriangleFan => {
+                // glTF: triangle i is (v_{i+1}, v_{i+2}, v_0).
+                for i in 0..corners.len().saturating_sub(2) {
+                    let (a, b, c) = (corners[i + 1], corners[i + 2], corners[0]);
+                    if a != b && b != c && a != c {
+                        push(a, b, c);
+                    }
+                }
+            }
+            _ => {
+                for t in corners.chunks_exact(3) {
+                    push(t[0], t[1], t[2]);
+                }
+            }
+        }
+        drop(corners);
+        let id = plan.material.unwrap_or(default_id);
+        material_ids.resize(triangles.len(), id);
+
+        if any_normals {
+            match &plan.normals {
+                Some(l) => {
+                    let raw: Vec<[f32; 3]> = l.read(ctx, buffers, floats(l), 0.0)?;
+                    if let Some(k) = raw.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+                        return Err(ctx.invalid(format!(
+                            "accessors[{}] (NORMAL of {me}): element {k} is not finite",
+                            l.index
+                        )));
+                    }
+                    let m = normal_matrix(world);
+                    normals.extend(
+                        raw.into_iter()
+                            .map(|n| (m * Vec3::from_array(n)).normalize_or_zero()),
+                    );
+                }
+                None => {
+                    // Face-averaged (the lecture's mean of the unit face normals).
+                    let mut sum = vec![Vec3::ZERO; count];
+                    for t in &triangles[first_triangle..] {
+                        let n = litpipe::normals::face_normal(t.map(|i| positions[i as usize]));
+                        for &i in t {
+                            sum[i as usize - start] += n;
+                        }
+                    }
+                    normals.extend(sum.into_iter().map(Vec3::normalize_or_zero));
+                }
+            }
+        }
+        if any_colors {
+            match &plan.colors {
+                Some(l) => {
+                    let raw: Vec<[f32; 3]> = l.read(ctx, buffers, floats(l), 0.0)?;
+                    colors.extend(raw.into_iter().map(Vec3::from_array));
+                }
+                None => colors.resize(positions.len(), Vec3::ONE),
+            }
+        }
+        if any_uvs {
+            match &plan.uvs {
+                Some(l) => {
+                    let raw: Vec<[f32; 2]> = l.read(ctx, buffers, floats(l), 0.0)?;
+                    uvs.extend(raw.into_iter().map(|[u, v]| Vec2::new(u, 1.0 - v)));
+                }
+                None => uvs.resize(positions.len(), Vec2::ZERO),
+            }
+        }
+    }
+    if triangles.is_empty() {
+        return Err(ctx.invalid("the glTF scene has no triangles"));
+    }
+    let mesh = Mesh::with_normals(positions, normals, triangles)
+        .and_then(|m| m.with_colors(colors))
+        .and_then(|m| m.with_uvs(uvs))
+        .map_err(|e| super::mesh_error(ctx.path, e))?;
+    Ok(Assembled { mesh, material_ids })
+}
+
+/// The matrix that takes normals to the world with `world`: the inverse transpose of its
+/// linear part, as the cofactor matrix times the determinant's sign (the same direction, with
+/// no division, so that a singular matrix makes no infinities).
+fn normal_matrix(world: Mat4) -> Mat3 {
+    let m = Mat3::from_mat4(world);
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    let cofactor = Mat3::from_cols(b.cross(c), c.cross(a), a.cross(b));
+    if m.determinant() < 0.0 {
+        -cofactor
+    } else {
+        cofactor
+    }
 }
