@@ -1375,6 +1375,28 @@ mod tests {
     }
 
     #[test]
+    fn crlf_line_breaks_and_extra_spaces() {
+        let text = String::from_utf8(pyramid(Enc::Ascii)).unwrap();
+        let crlf = text
+            .replace('\n', " \r\n")
+            .replace("format ascii", "format  ascii");
+        check_pyramid(&load_both(crlf.as_bytes()).unwrap());
+        // A binary file whose header lines end in CRLF: the body starts after end_header's.
+        let bytes = pyramid(Enc::Le);
+        let head = bytes
+            .windows(11)
+            .position(|w| w == b"end_header\n")
+            .unwrap()
+            + 11;
+        let header = String::from_utf8(bytes[..head].to_vec())
+            .unwrap()
+            .replace('\n', "\r\n");
+        let mut crlf = header.into_bytes();
+        crlf.extend_from_slice(&bytes[head..]);
+        check_pyramid(&load_both(&crlf).unwrap());
+    }
+
+    #[test]
     fn every_scalar_type_for_positions_counts_and_indices() {
         let types = [
             "char", "uchar", "short", "ushort", "int", "uint", "float", "double", "int8", "uint8",
