@@ -1,6 +1,7 @@
 use super::*;
 use crate::mesh_file::{FileMaterial, NoFiles, TextureRef};
 use base64::Engine;
+use litpipe::glam::{Vec2, Vec3};
 use litpipe::scene::Material;
 use std::path::PathBuf;
 
