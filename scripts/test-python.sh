@@ -7,6 +7,12 @@
 # can); builds the CLI (its renders are the reference the tests compare against); installs the
 # package with `pip install ./crates/litpipe-py`; and runs pytest. Exits non-zero on failure.
 #
+# No test may skip: LITPIPE_NO_SKIP=1 makes crates/litpipe-py/tests/conftest.py report a skip
+# (a missing trimesh, meshio or the real mesh files in ../shared/data/real-meshes) as a
+# failure, so the interop tests always run. The one exception is matplotlib, which pip cannot
+# install everywhere: when it fails to install, the script says so and sets
+# LITPIPE_ALLOW_SKIP=matplotlib, and only the part of the test that plots with it is skipped.
+#
 #   scripts/test-python.sh            # everything
 #   scripts/test-python.sh -k errors  # extra arguments go to pytest
 set -euo pipefail
@@ -33,9 +39,16 @@ if [ ! -x "$PY" ]; then
     "$PYTHON" -m venv "$VENV"
 fi
 export PIP_DISABLE_PIP_VERSION_CHECK=1
-"$PY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest trimesh meshio pillow
-"$PY" -m pip install --quiet matplotlib ||
-    echo "test-python.sh: matplotlib could not be installed; its test will be skipped"
+# What the tests import, pinned loosely (a new major version is a deliberate upgrade).
+"$PY" -m pip install --quiet "maturin>=1.9.4,<2" "numpy>=1.23" "pytest>=7" \
+    "trimesh>=4,<6" "meshio>=5.3,<6" "pillow>=9"
+export LITPIPE_NO_SKIP=1
+export LITPIPE_ALLOW_SKIP=""
+if ! "$PY" -m pip install --quiet "matplotlib>=3.5,<4"; then
+    echo "test-python.sh: WARNING: matplotlib could not be installed; the matplotlib part of" \
+        "test_jupyter_pillow_and_matplotlib is skipped (the only skip allowed)" >&2
+    export LITPIPE_ALLOW_SKIP=matplotlib
+fi
 
 step "cargo build --release -p litpipe-cli"
 cargo build --release -p litpipe-cli
@@ -47,7 +60,8 @@ step "pip install ./crates/litpipe-py"
 
 step "pytest crates/litpipe-py/tests"
 status=0
-"$PY" -m pytest crates/litpipe-py/tests "$@" || status=$?
+# -rs lists the reason of every skip; with LITPIPE_NO_SKIP=1 a skip fails the run anyway.
+"$PY" -m pytest -rs crates/litpipe-py/tests "$@" || status=$?
 
 printf '\n== test-python.sh finished in %ds with status %d\n' "$((SECONDS - start))" "$status"
 exit "$status"

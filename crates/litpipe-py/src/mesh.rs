@@ -1,13 +1,15 @@
 //! `litpipe.Mesh`: a triangle mesh from numpy arrays, a file, trimesh, meshio or a built-in
 //! primitive. Immutable; it remembers where it came from so that `Scene.to_toml` can write a
-//! primitive as a primitive and a file as its path.
+//! primitive as a primitive and a file as its path, and the material colour its source gave
+//! (a trimesh's material) for the objects that use it.
 
 use crate::convert::{self, type_name};
 use crate::errors;
 use litpipe::Mesh;
-use litpipe::glam::Vec3;
+use litpipe::glam::{Vec2, Vec3};
 use litpipe::normals;
 use litpipe::primitives::Primitive;
+use litpipe::scene::Material;
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayView2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -59,18 +61,22 @@ pub enum Source {
     Arrays,
 }
 
-/// A triangle mesh: vertex positions, optional unit vertex normals and counter-clockwise
-/// index triples.
+/// A triangle mesh: vertex positions, optional unit vertex normals, linear RGB vertex
+/// colours and texture coordinates, and counter-clockwise index triples.
 ///
-/// Build one with ``Mesh.from_arrays``, ``Mesh.from_file``, ``Mesh.from_trimesh``,
-/// ``Mesh.from_meshio`` or ``Mesh.primitive``. A mesh is immutable: ``vertices``, ``faces``
-/// and ``normals`` return read-only numpy copies.
+/// ``Mesh(vertices, faces, normals=None, colors=None, uvs=None)`` (the same as
+/// ``Mesh.from_arrays``), or ``Mesh.from_file``, ``Mesh.from_trimesh``, ``Mesh.from_meshio``,
+/// ``Mesh.primitive``. A mesh is immutable: ``vertices``, ``faces``, ``normals``, ``colors``
+/// and ``uvs`` return read-only numpy copies.
 #[pyclass(name = "Mesh", module = "litpipe", frozen)]
 pub struct PyMesh {
     pub source: Source,
     /// The generated or loaded mesh; a primitive or file mesh that came from a scene file is
     /// generated or read again only when asked for.
     mesh: Mutex<Option<Arc<Mesh>>>,
+    /// The material its source gave it (a trimesh's uniform material or face colour), which
+    /// an object using the mesh takes when it is given none.
+    pub material: Option<Material>,
 }
 
 impl PyMesh {
@@ -78,6 +84,7 @@ impl PyMesh {
         PyMesh {
             source,
             mesh: Mutex::new(mesh),
+            material: None,
         }
     }
 
@@ -160,21 +167,68 @@ impl PyMesh {
         faces: &Bound<'_, PyAny>,
         normals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        PyMesh::from_all_arrays(vertices, faces, normals, None, None)
+    }
+
+    /// A mesh from array-likes with optional colours (floats, or uint8 over 255) and
+    /// texture coordinates.
+    pub fn from_all_arrays(
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        colors: Option<&Bound<'_, PyAny>>,
+        uvs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let positions = float_rows("vertices", vertices)?;
         let triangles = index_rows("faces", faces, positions.len())?;
-        let normals = match normals {
-            Some(n) if !n.is_none() => float_rows("normals", n)?,
-            _ => Vec::new(),
+        let per_vertex = |name: &str, rows: usize| {
+            if rows != positions.len() {
+                return Err(PyValueError::new_err(format!(
+                    "{name} must have one row per vertex: {} vertices but {rows} {name}",
+                    positions.len(),
+                )));
+            }
+            Ok(())
         };
-        if !normals.is_empty() && normals.len() != positions.len() {
-            return Err(PyValueError::new_err(format!(
-                "normals must have one row per vertex: {} vertices but {} normals",
-                positions.len(),
-                normals.len()
-            )));
+        let normals = match given(normals) {
+            Some(n) => float_rows("normals", &n)?,
+            None => Vec::new(),
+        };
+        if !normals.is_empty() {
+            per_vertex("normals", normals.len())?;
         }
-        let mesh = Mesh::with_normals(positions, normals, triangles).map_err(errors::mesh)?;
+        let colors = match given(colors) {
+            Some(c) => {
+                let array = as_array("colors", &c)?;
+                let bytes = dtype_name(&array) == "uint8";
+                let mut rows = float_rows("colors", array.as_any())?;
+                if bytes {
+                    rows.iter_mut().for_each(|c| *c /= 255.0);
+                }
+                per_vertex("colors", rows.len())?;
+                rows
+            }
+            None => Vec::new(),
+        };
+        let uvs = match given(uvs) {
+            Some(u) => {
+                let rows = float_columns::<2>("uvs", &u)?;
+                per_vertex("uvs", rows.len())?;
+                rows.into_iter().map(Vec2::from_array).collect()
+            }
+            None => Vec::new(),
+        };
+        let mesh = Mesh::with_normals(positions, normals, triangles)
+            .and_then(|m| m.with_colors(colors))
+            .and_then(|m| m.with_uvs(uvs))
+            .map_err(errors::mesh)?;
         Ok(PyMesh::new(Source::Arrays, Some(Arc::new(mesh))))
+    }
+
+    /// The same mesh with `material` as the material of objects that name none.
+    pub fn with_material(mut self, material: Option<Material>) -> Self {
+        self.material = material;
+        self
     }
 
     fn describe(&self) -> String {
@@ -198,6 +252,11 @@ impl PyMesh {
     }
 }
 
+/// An optional argument that was given and is not None.
+fn given<'py>(v: Option<&Bound<'py, PyAny>>) -> Option<Bound<'py, PyAny>> {
+    v.filter(|v| !v.is_none()).cloned()
+}
+
 /// `numpy.asarray(obj)` as an untyped array.
 fn as_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyUntypedArray>> {
     let np = obj.py().import("numpy")?;
@@ -210,9 +269,18 @@ fn as_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyU
 }
 
 fn check_shape(name: &str, array: &Bound<'_, PyUntypedArray>, rows: &str) -> PyResult<()> {
-    if array.ndim() != 2 || array.shape()[1] != 3 {
+    check_columns(name, array, rows, 3)
+}
+
+fn check_columns(
+    name: &str,
+    array: &Bound<'_, PyUntypedArray>,
+    rows: &str,
+    columns: usize,
+) -> PyResult<()> {
+    if array.ndim() != 2 || array.shape()[1] != columns {
         return Err(PyValueError::new_err(format!(
-            "{name} must have shape ({rows}, 3), got {:?}",
+            "{name} must have shape ({rows}, {columns}), got {:?}",
             array.shape()
         )));
     }
@@ -229,6 +297,14 @@ fn dtype_name(array: &Bound<'_, PyUntypedArray>) -> String {
 /// An `(N, 3)` array of numbers as `Vec3`s (integers allowed; bools, strings, objects and
 /// complex numbers rejected).
 fn float_rows(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
+    Ok(float_columns::<3>(name, obj)?
+        .into_iter()
+        .map(Vec3::from_array)
+        .collect())
+}
+
+/// An `(N, C)` array of numbers as rows of `f32`s.
+fn float_columns<const C: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f32; C]>> {
     let array = as_array(name, obj)?;
     let kind = array.dtype().kind();
     if !matches!(kind, b'f' | b'i' | b'u') {
@@ -237,7 +313,7 @@ fn float_rows(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
             dtype_name(&array)
         )));
     }
-    check_shape(name, &array, "N")?;
+    check_columns(name, &array, "N", C)?;
     let array = array.call_method1("astype", ("float64",))?;
     let array = array.cast_into::<PyArray2<f64>>()?;
     let readonly = array.readonly();
@@ -245,7 +321,7 @@ fn float_rows(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
     Ok(view
         .rows()
         .into_iter()
-        .map(|r| Vec3::new(r[0] as f32, r[1] as f32, r[2] as f32))
+        .map(|r| std::array::from_fn(|k| r[k] as f32))
         .collect())
 }
 
@@ -307,7 +383,17 @@ fn numpy_rows<'py, T: numpy::Element + Copy>(
     rows: usize,
     readonly: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let array = PyArray1::from_vec(py, flat).reshape([rows, 3])?;
+    numpy_table(py, flat, rows, 3, readonly)
+}
+
+fn numpy_table<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    flat: Vec<T>,
+    rows: usize,
+    columns: usize,
+    readonly: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let array = PyArray1::from_vec(py, flat).reshape([rows, columns])?;
     if readonly {
         let kwargs = PyDict::new(py);
         kwargs.set_item("write", false)?;
@@ -340,66 +426,105 @@ fn normals_array(py: Python<'_>, m: &Mesh, readonly: bool) -> PyResult<Option<Py
     ))
 }
 
+fn colors_array(py: Python<'_>, m: &Mesh, readonly: bool) -> PyResult<Option<Py<PyAny>>> {
+    if !m.has_colors() {
+        return Ok(None);
+    }
+    let flat: Vec<f32> = m.colors().iter().flat_map(|c| c.to_array()).collect();
+    Ok(Some(
+        numpy_rows(py, flat, m.colors().len(), readonly)?.unbind(),
+    ))
+}
+
+fn uvs_array(py: Python<'_>, m: &Mesh, readonly: bool) -> PyResult<Option<Py<PyAny>>> {
+    if m.uvs().is_empty() {
+        return Ok(None);
+    }
+    let flat: Vec<f32> = m.uvs().iter().flat_map(|c| c.to_array()).collect();
+    Ok(Some(
+        numpy_table(py, flat, m.uvs().len(), 2, readonly)?.unbind(),
+    ))
+}
+
 #[pymethods]
 impl PyMesh {
+    /// ``Mesh(vertices, faces, normals=None, colors=None, uvs=None)``: the same as
+    /// ``Mesh.from_arrays``.
+    #[new]
+    #[pyo3(signature = (vertices, faces, normals=None, colors=None, uvs=None))]
+    fn py_new(
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        colors: Option<&Bound<'_, PyAny>>,
+        uvs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        PyMesh::from_all_arrays(vertices, faces, normals, colors, uvs)
+    }
+
     /// Builds a mesh from arrays.
     ///
     /// ``vertices``: ``(N, 3)`` numbers; ``faces``: ``(M, 3)`` integers, 0-based, each
     /// triangle counter-clockwise seen from outside; ``normals``: ``(N, 3)`` numbers or None
-    /// (normalised on the way in). Anything ``numpy.asarray`` accepts will do.
+    /// (normalised on the way in); ``colors``: ``(N, 3)`` linear RGB, floats (as they are) or
+    /// uint8 (divided by 255), or None; ``uvs``: ``(N, 2)`` texture coordinates, ``(0, 0)`` at
+    /// the image's bottom-left, or None. Anything ``numpy.asarray`` accepts will do.
     ///
     /// Raises TypeError for a wrong dtype (float faces, string vertices), ValueError for a
     /// wrong shape, NaN or infinity, or an index out of range.
     #[staticmethod]
-    #[pyo3(signature = (vertices, faces, normals=None))]
+    #[pyo3(signature = (vertices, faces, normals=None, colors=None, uvs=None))]
     fn from_arrays(
         vertices: &Bound<'_, PyAny>,
         faces: &Bound<'_, PyAny>,
         normals: Option<&Bound<'_, PyAny>>,
+        colors: Option<&Bound<'_, PyAny>>,
+        uvs: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        PyMesh::from_array_likes(vertices, faces, normals)
+        PyMesh::from_all_arrays(vertices, faces, normals, colors, uvs)
     }
 
-    /// Reads a mesh file (Wavefront ``.obj``); raises FileNotFoundError or ValueError with the
-    /// file, line and column, as the CLI does.
+    /// Reads a mesh file by its extension: ``.obj`` (with its ``.mtl``), ``.ply``, ``.stl``,
+    /// ``.gltf`` or ``.glb``, with the vertex colours and texture coordinates it has; raises
+    /// FileNotFoundError or ValueError with the file, line (or byte) and column, as the CLI
+    /// does.
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         PyMesh::load_file(&path)
     }
 
-    /// Converts a ``trimesh.Trimesh`` (or a ``trimesh.Scene``, concatenated).
+    /// Converts a ``trimesh.Trimesh`` or a ``trimesh.Scene`` (every mesh of the scene graph
+    /// with its node's transform applied, concatenated).
     ///
-    /// With ``vertex_normals=True`` the mesh takes trimesh's vertex normals along; by default
-    /// it takes positions and faces only and the scene chooses the normals.
+    /// The mesh takes trimesh's vertex colours (``visual.vertex_colors`` over 255, alpha
+    /// dropped) and texture coordinates (``visual.uv``). A uniform colour (a material's
+    /// ``main_color``, or the same face colour on every face) becomes the mesh's ``material``,
+    /// which objects use when they are given none; differing face colours become vertex
+    /// colours, the faces' corners split. With ``vertex_normals=True`` the mesh takes
+    /// trimesh's vertex normals along; by default the scene chooses the normals.
     #[staticmethod]
     #[pyo3(signature = (mesh, vertex_normals=false))]
     fn from_trimesh(mesh: &Bound<'_, PyAny>, vertex_normals: bool) -> PyResult<Self> {
         let py = mesh.py();
-        let mut m = mesh.clone();
-        if !m.hasattr("faces")? {
-            if m.hasattr("to_mesh")? {
-                m = m.call_method0("to_mesh")?;
-            } else if m.hasattr("dump")? {
-                let kwargs = PyDict::new(py);
-                kwargs.set_item("concatenate", true)?;
-                m = m.call_method("dump", (), Some(&kwargs))?;
-            }
-        }
-        if !(m.hasattr("vertices")? && m.hasattr("faces")?) {
-            return Err(PyTypeError::new_err(format!(
-                "from_trimesh expects a trimesh.Trimesh or trimesh.Scene, got {}",
-                type_name(mesh)
-            )));
-        }
-        let normals = if vertex_normals {
-            Some(m.getattr("vertex_normals")?)
-        } else {
+        let parts = py
+            .import("litpipe._trimesh")?
+            .call_method1("arrays", (mesh, vertex_normals))?;
+        let parts = parts.cast_into::<PyTuple>()?;
+        let item = |i: usize| parts.get_item(i);
+        let (vertices, faces, normals, colors, uvs) =
+            (item(0)?, item(1)?, item(2)?, item(3)?, item(4)?);
+        let color = item(5)?;
+        let material = if color.is_none() {
             None
+        } else {
+            Some(Material::from_color(convert::vec3(
+                "material.color",
+                &color,
+            )?))
         };
-        PyMesh::from_array_likes(
-            &m.getattr("vertices")?,
-            &m.getattr("faces")?,
-            normals.as_ref(),
+        Ok(
+            PyMesh::from_all_arrays(&vertices, &faces, Some(&normals), Some(&colors), Some(&uvs))?
+                .with_material(material),
         )
     }
 
@@ -541,6 +666,30 @@ impl PyMesh {
         normals_array(py, &m, true)
     }
 
+    /// Linear RGB vertex colours, ``(N, 3)`` float32, read-only; None if the mesh has none.
+    #[getter]
+    fn colors(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let m = self.core()?;
+        colors_array(py, &m, true)
+    }
+
+    /// Texture coordinates, ``(N, 2)`` float32, read-only, ``(0, 0)`` at the image's
+    /// bottom-left; None if the mesh has none.
+    #[getter]
+    fn uvs(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let m = self.core()?;
+        uvs_array(py, &m, true)
+    }
+
+    /// The material the mesh's source gave it (a trimesh's uniform colour), as a new
+    /// ``Material``, or None. An object given this mesh and no material uses it.
+    #[getter]
+    fn material(&self, py: Python<'_>) -> PyResult<Option<Py<crate::scene::PyMaterial>>> {
+        self.material
+            .map(|m| Py::new(py, crate::scene::PyMaterial::from_core(m)))
+            .transpose()
+    }
+
     /// The number of vertices.
     #[getter]
     fn n_vertices(&self) -> PyResult<usize> {
@@ -625,6 +774,28 @@ impl PyMesh {
         if let Some(n) = normals_array(py, &m, false)? {
             kwargs.set_item("vertex_normals", n)?;
         }
+        if m.has_colors() {
+            let bytes: Vec<u8> = m
+                .colors()
+                .iter()
+                .flat_map(|c| (c.clamp(Vec3::ZERO, Vec3::ONE) * 255.0).round().to_array())
+                .map(|c| c as u8)
+                .collect();
+            kwargs.set_item(
+                "vertex_colors",
+                numpy_rows(py, bytes, m.colors().len(), false)?,
+            )?;
+        } else if !m.uvs().is_empty() {
+            let visual = trimesh.getattr("visual")?.getattr("TextureVisuals")?.call(
+                (),
+                Some(&{
+                    let k = PyDict::new(py);
+                    k.set_item("uv", uvs_array(py, &m, false)?)?;
+                    k
+                }),
+            )?;
+            kwargs.set_item("visual", visual)?;
+        }
         kwargs.set_item("process", false)?;
         trimesh.getattr("Trimesh")?.call((), Some(&kwargs))
     }
@@ -648,7 +819,7 @@ impl PyMesh {
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
         match other.cast::<PyMesh>() {
-            Ok(o) => Ok(*self.core()? == *o.get().core()?),
+            Ok(o) => Ok(*self.core()? == *o.get().core()? && self.material == o.get().material),
             Err(_) => Ok(false),
         }
     }
@@ -658,10 +829,17 @@ impl PyMesh {
             .core()
             .map(|m| {
                 format!(
-                    "{} vertices, {} faces{}",
+                    "{} vertices, {} faces{}{}{}{}",
                     m.positions().len(),
                     m.triangles().len(),
-                    if m.has_normals() { ", normals" } else { "" }
+                    if m.has_normals() { ", normals" } else { "" },
+                    if m.has_colors() { ", colors" } else { "" },
+                    if m.uvs().is_empty() { "" } else { ", uvs" },
+                    if self.material.is_some() {
+                        ", material"
+                    } else {
+                        ""
+                    },
                 )
             })
             .unwrap_or_else(|e| e.to_string());

@@ -684,6 +684,13 @@ fn check_material(m: &Material) -> PyResult<()> {
     validate::scene(&scene).map_err(|e| errors::scene_as(e, "objects[0].material", "material"))
 }
 
+impl PyMaterial {
+    /// A material with these values and no name.
+    pub fn from_core(inner: Material) -> Self {
+        PyMaterial { inner, name: None }
+    }
+}
+
 #[pymethods]
 impl PyMaterial {
     #[new]
@@ -999,8 +1006,12 @@ fn make_object(
     }
     check_transform(&transform)?;
     let normals = parse_normals(normals)?;
-    let material = as_material(py, material)?;
     let mesh = as_mesh(mesh)?;
+    // A mesh that came with a material (a trimesh's colour) lends it to an object given none.
+    let material = match (material.filter(|m| !m.is_none()), mesh.get().material) {
+        (None, Some(m)) => Py::new(py, PyMaterial::from_core(m))?,
+        (material, _) => as_material(py, material)?,
+    };
     Ok(PyObject3d::new_unchecked(
         mesh, material, transform, normals, None,
     ))
@@ -1589,7 +1600,10 @@ impl PyScene {
                 litpipe_io::QUICK_LOOK_CREASE_DEGREES,
             ))
         };
-        let framed = litpipe_io::framing::frame_mesh(shown, render);
+        let mut framed = litpipe_io::framing::frame_mesh(shown, render);
+        if let Some(m) = mesh.get().material {
+            framed.objects.iter_mut().for_each(|o| o.material = m);
+        }
         PyScene::from_framed(py, framed, mesh)
     }
 

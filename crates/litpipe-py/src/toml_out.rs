@@ -53,23 +53,34 @@ fn key(s: &str) -> String {
     if bare { s.to_string() } else { quote(s) }
 }
 
-/// Wavefront OBJ text of `mesh` (with `vn` normals when it has them).
+/// Wavefront OBJ text of `mesh` (with `vn` normals, `vt` texture coordinates and `v x y z r g
+/// b` vertex colours when it has them).
 fn obj_text(mesh: &Mesh) -> String {
     let mut s = String::from("# written by litpipe (Scene.to_toml)\n");
-    for p in mesh.positions() {
-        let _ = writeln!(s, "v {} {} {}", num(p.x), num(p.y), num(p.z));
+    for (i, p) in mesh.positions().iter().enumerate() {
+        let _ = write!(s, "v {} {} {}", num(p.x), num(p.y), num(p.z));
+        if let Some(c) = mesh.colors().get(i) {
+            let _ = write!(s, " {} {} {}", num(c.x), num(c.y), num(c.z));
+        }
+        s.push('\n');
+    }
+    for t in mesh.uvs() {
+        let _ = writeln!(s, "vt {} {}", num(t.x), num(t.y));
     }
     for n in mesh.normals() {
         let _ = writeln!(s, "vn {} {} {}", num(n.x), num(n.y), num(n.z));
     }
+    let with_uvs = !mesh.uvs().is_empty();
     let with_normals = mesh.has_normals();
+    let corner = |i: u32| match (with_uvs, with_normals) {
+        (false, false) => format!("{i}"),
+        (true, false) => format!("{i}/{i}"),
+        (false, true) => format!("{i}//{i}"),
+        (true, true) => format!("{i}/{i}/{i}"),
+    };
     for t in mesh.triangles() {
-        let [a, b, c] = t.map(|i| i + 1);
-        if with_normals {
-            let _ = writeln!(s, "f {a}//{a} {b}//{b} {c}//{c}");
-        } else {
-            let _ = writeln!(s, "f {a} {b} {c}");
-        }
+        let [a, b, c] = t.map(|i| corner(i + 1));
+        let _ = writeln!(s, "f {a} {b} {c}");
     }
     s
 }

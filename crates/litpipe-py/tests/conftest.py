@@ -1,4 +1,12 @@
-"""Shared fixtures: the repository, its scenes and the CLI binary the renders are compared to."""
+"""Shared fixtures: the repository, its scenes, the real mesh files beside the checkout and the
+CLI binary the renders are compared to; and LITPIPE_NO_SKIP.
+
+With ``LITPIPE_NO_SKIP=1`` (scripts/test-python.sh sets it) a skipped test, or a test module
+skipped at collection (``pytest.importorskip`` of trimesh or meshio), is reported as a
+failure, so that interop is always tested. ``LITPIPE_ALLOW_SKIP`` names modules (comma
+separated) whose absence may still skip a test: the script sets it to ``matplotlib`` only
+when pip could not install matplotlib, and says so.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +20,44 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
 SCENES = ROOT / "scenes"
+# Real mesh files from public repositories, in the folder beside the repository checkout (see
+# its MANIFEST.md); they are not copied into the repository.
+REAL_MESHES = ROOT / ".." / "shared" / "data" / "real-meshes"
+
+
+def _skip_allowed(reason: str) -> bool:
+    if os.environ.get("LITPIPE_NO_SKIP") != "1":
+        return True
+    allowed = [m.strip() for m in os.environ.get("LITPIPE_ALLOW_SKIP", "").split(",") if m.strip()]
+    return any(f"could not import '{m}'" in reason for m in allowed)
+
+
+def _skip_reason(longrepr) -> str:
+    if isinstance(longrepr, tuple) and len(longrepr) == 3:
+        return str(longrepr[2])
+    return str(longrepr)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped and not hasattr(report, "wasxfail"):
+        reason = _skip_reason(report.longrepr)
+        if not _skip_allowed(reason):
+            report.outcome = "failed"
+            report.longrepr = f"skipped with LITPIPE_NO_SKIP=1, which makes skips failures: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped:
+        reason = _skip_reason(report.longrepr)
+        if not _skip_allowed(reason):
+            report.outcome = "failed"
+            report.longrepr = f"{collector.nodeid} skipped with LITPIPE_NO_SKIP=1, which makes skips failures: {reason}"
 
 
 def find_cli() -> Path | None:
@@ -61,6 +107,14 @@ def scenes() -> Path:
 @pytest.fixture(scope="session")
 def root() -> Path:
     return ROOT
+
+
+@pytest.fixture(scope="session")
+def real_meshes() -> Path:
+    """The real mesh files (``../shared/data/real-meshes`` from the repository root)."""
+    if not (REAL_MESHES / "MANIFEST.md").exists():
+        pytest.skip(f"the real mesh files are not at {REAL_MESHES.resolve()}")
+    return REAL_MESHES
 
 
 # A small OBJ with vertex normals (a square pyramid), used by several tests.

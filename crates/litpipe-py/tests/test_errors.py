@@ -230,7 +230,9 @@ def test_bad_obj_gives_the_cli_message(cli, tmp_path):
     assert str(info.value) == f"{path}:4:7: face refers to vertex 4, but only 3 are defined before this line"
     result = run_cli(cli, "render", str(path), "-o", str(tmp_path / "o.png"), check=False)
     assert result.stderr.strip() == f"litpipe: error: {info.value}"
-    with pytest.raises(ValueError, match='unsupported mesh format "ply"'):
+    with pytest.raises(ValueError, match=r'unsupported mesh format "fbx"; litpipe reads \.obj, \.ply, \.stl, \.gltf, \.glb files'):
+        litpipe.Mesh.from_file(tmp_path / "x.fbx")
+    with pytest.raises(FileNotFoundError, match="x.ply: no such file"):
         litpipe.Mesh.from_file(tmp_path / "x.ply")
 
 

@@ -41,21 +41,39 @@ _MeshLike = Union["Mesh", str, "os.PathLike[str]", Any]
 
 @final
 class Mesh:
-    """A triangle mesh: positions, optional unit vertex normals, counter-clockwise triangles.
-    Immutable; remembers whether it is a primitive, a file or arrays."""
+    """A triangle mesh: positions, optional unit vertex normals, linear RGB vertex colours and
+    texture coordinates, counter-clockwise triangles. Immutable; remembers whether it is a
+    primitive, a file or arrays."""
 
+    def __new__(
+        cls,
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        normals: Optional[npt.ArrayLike] = None,
+        colors: Optional[npt.ArrayLike] = None,
+        uvs: Optional[npt.ArrayLike] = None,
+    ) -> Mesh:
+        """The same as ``Mesh.from_arrays``."""
     @staticmethod
     def from_arrays(
-        vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: Optional[npt.ArrayLike] = None
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        normals: Optional[npt.ArrayLike] = None,
+        colors: Optional[npt.ArrayLike] = None,
+        uvs: Optional[npt.ArrayLike] = None,
     ) -> Mesh:
-        """(N, 3) numbers, (M, 3) integers, optional (N, 3) normals. TypeError for wrong
+        """(N, 3) numbers, (M, 3) integers, optional (N, 3) normals, (N, 3) linear RGB colours
+        (floats, or uint8 over 255) and (N, 2) texture coordinates. TypeError for wrong
         dtypes, ValueError for wrong shapes, NaN/inf or indices out of range."""
     @staticmethod
     def from_file(path: _PathLike) -> Mesh:
-        """Reads a Wavefront .obj file (FileNotFoundError / ValueError with file:line:col)."""
+        """Reads .obj (+.mtl), .ply, .stl, .gltf or .glb by the extension
+        (FileNotFoundError / ValueError with file:line:col or the byte)."""
     @staticmethod
     def from_trimesh(mesh: Any, vertex_normals: bool = False) -> Mesh:
-        """From a trimesh.Trimesh (or a trimesh.Scene, concatenated)."""
+        """From a trimesh.Trimesh or a trimesh.Scene (its geometries placed by their nodes
+        and concatenated), with its vertex colours, texture coordinates and uniform
+        material colour (as ``material``)."""
     @staticmethod
     def from_meshio(mesh: Any, normals: Optional[str] = None) -> Mesh:
         """From a meshio.Mesh: triangle cells, quads split in two; ``normals`` names a
@@ -73,6 +91,16 @@ class Mesh:
     @property
     def normals(self) -> Optional[npt.NDArray[np.float32]]:
         """(N, 3) float32 unit normals, read-only, or None."""
+    @property
+    def colors(self) -> Optional[npt.NDArray[np.float32]]:
+        """(N, 3) float32 linear RGB vertex colours, read-only, or None."""
+    @property
+    def uvs(self) -> Optional[npt.NDArray[np.float32]]:
+        """(N, 2) float32 texture coordinates ((0, 0) at the bottom-left), read-only, or None."""
+    @property
+    def material(self) -> Optional[Material]:
+        """The material the mesh's source gave it (a trimesh's uniform colour), or None; an
+        object given the mesh and no material uses it."""
     @property
     def n_vertices(self) -> int: ...
     @property
