@@ -82,6 +82,12 @@ enum Command {
 
 #[derive(Subcommand)]
 enum MeshCommand {
+    /// Read a mesh file and print a JSON summary: triangles, vertices, which attributes it
+    /// has, its materials and warnings, the time the read took and the process's peak memory.
+    Info {
+        /// A mesh file (.obj, .ply, .stl, .gltf, .glb).
+        file: PathBuf,
+    },
     /// Print a JSON report: triangles, vertices, degenerate triangles, duplicate vertices,
     /// non-manifold and boundary edges, faces wound against their neighbours, T-junctions.
     Check {
@@ -437,6 +443,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Mesh { command } => {
             let json = match command {
+                MeshCommand::Info { file } => mesh_cmd::info(&file),
                 MeshCommand::Check { file, tolerance } => mesh_cmd::check(&file, tolerance),
                 MeshCommand::Fix {
                     file,
@@ -475,6 +482,14 @@ fn main() -> ExitCode {
 /// (positions, normals, indices) and a framebuffer as GL keeps one (RGBA8 colour and a 32-bit
 /// depth per pixel). Peak RSS also counts the program itself and the loading of the scene, so
 /// the ratio is an upper bound. `null` where the system does not report a peak (not Linux).
+/// The process's peak resident memory (VmHWM) in bytes, where Linux tells it.
+pub(crate) fn peak_rss_bytes() -> Option<usize> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 fn memory_report(scene: &litpipe::Scene) -> serde_json::Value {
     let mesh_bytes: usize = scene
         .objects
@@ -485,13 +500,7 @@ fn memory_report(scene: &litpipe::Scene) -> serde_json::Value {
         })
         .sum();
     let framebuffer_bytes = 8 * scene.render.width as usize * scene.render.height as usize;
-    let peak = std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-            let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-            Some(kib * 1024)
-        });
+    let peak = peak_rss_bytes();
     serde_json::json!({
         "peak_rss_bytes": peak,
         "mesh_bytes": mesh_bytes,

@@ -79,6 +79,55 @@ pub fn report_json(file: &Path, r: &Report) -> Value {
     })
 }
 
+/// `mesh info`: reads `file` and reports what it holds, how long the read took and the
+/// process's peak memory against the decoded arrays.
+pub fn info(file: &Path) -> Result<Value, String> {
+    let baseline = crate::peak_rss_bytes();
+    let start = std::time::Instant::now();
+    let f = litpipe_io::mesh_file::load_file(file).map_err(|e| e.to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    let m = &f.mesh;
+    let decoded = 12 * (m.positions().len() + m.normals().len() + m.colors().len())
+        + 8 * m.uvs().len()
+        + 12 * m.triangles().len()
+        + 4 * f.material_ids.len();
+    let peak = crate::peak_rss_bytes();
+    let materials: Vec<Value> = f
+        .materials
+        .iter()
+        .map(|fm| {
+            let mat = &fm.material;
+            json!({
+                "name": fm.name,
+                "ambient_color": mat.ambient_color.to_array(),
+                "diffuse_color": mat.diffuse_color.to_array(),
+                "specular_color": mat.specular_color.to_array(),
+                "emission": mat.emission.to_array(),
+                "ka": mat.ka, "kd": mat.kd, "ks": mat.ks, "shininess": mat.shininess,
+                "texture": fm.texture.as_ref().map(|t| match t {
+                    litpipe_io::mesh_file::TextureRef::File(p) => p.display().to_string(),
+                    litpipe_io::mesh_file::TextureRef::Bytes { mime, data } =>
+                        format!("{} bytes inside the file ({})", data.len(), mime.as_deref().unwrap_or("no type")),
+                }),
+            })
+        })
+        .collect();
+    Ok(json!({
+        "file": file.display().to_string(),
+        "triangles": m.triangles().len(),
+        "vertices": m.positions().len(),
+        "normals": m.has_normals(),
+        "colors": m.has_colors(),
+        "texture_coordinates": !m.uvs().is_empty(),
+        "materials": materials,
+        "warnings": f.warnings,
+        "load_seconds": seconds,
+        "decoded_bytes": decoded,
+        "peak_rss_bytes": peak,
+        "peak_rss_before_bytes": baseline,
+    }))
+}
+
 /// `mesh check`: the JSON report of `file`.
 pub fn check(file: &Path, given_tolerance: Option<f32>) -> Result<Value, String> {
     let mesh = load(file)?;
