@@ -1020,3 +1020,62 @@ mod hostile {
         assert_eq!(a.mesh.positions().len(), 6);
     }
 }
+
+#[test]
+fn legacy_zero_stride_and_interleaved_views() {
+    // Positions and normals interleaved (stride 24), and a view with the legacy stride 0.
+    let data: Vec<u8> = [
+        0.0f32, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0,
+    ]
+    .iter()
+    .flat_map(|x| x.to_le_bytes())
+    .collect();
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&data);
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}},
+  "buffers": [{{"byteLength": 72, "uri": "data:application/gltf-buffer;base64,{b64}"}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 72, "byteStride": 24}}, {{"buffer": 0, "byteLength": 36, "byteStride": 0}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}},
+                {{"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3"}},
+                {{"bufferView": 1, "byteStride": 0, "componentType": 5126, "count": 3, "type": "VEC3"}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}}}}, {{"attributes": {{"POSITION": 2}}}}]}}],
+  "nodes": [{{"mesh": 0}}]}}"#
+    );
+    let m = load_ok(&json).mesh;
+    assert_eq!(&m.positions()[..3], &[Vec3::ZERO, Vec3::X, Vec3::Y]);
+    assert_eq!(m.normals()[..3], [Vec3::Z; 3]);
+    // Tightly packed: the first 36 bytes, position, normal, position.
+    assert_eq!(&m.positions()[3..], &[Vec3::ZERO, Vec3::Z, Vec3::X]);
+    // A stride shorter than the element is an error.
+    let bad = json.replace(r#""byteStride": 24"#, r#""byteStride": 8"#);
+    assert!(load_err(&bad).contains("bufferViews[0]: byteStride 8 is less than the 12 bytes"));
+}
+
+#[test]
+fn quantized_positions() {
+    // KHR_mesh_quantization: positions as plain shorts, texture coordinates as normalized bytes.
+    let mut g = Gltf::default();
+    let p: Vec<u8> = [0i16, 0, 0, 100, 0, 0, 0, -100, 0, 0]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    let p = g.typed(&p[..18], 5122, 3, "VEC3", false);
+    let t = g.typed(&[0, 0, 255, 0, 0, 255], 5121, 3, "VEC2", true);
+    let json = g.json(&format!(
+        r#""meshes": [{{"primitives": [{{"attributes": {{"POSITION": {p}, "TEXCOORD_0": {t}}}}}]}}],
+  "nodes": [{{"mesh": 0, "scale": [0.01, 0.01, 0.01]}}], "extensionsRequired": ["KHR_mesh_quantization"]"#
+    ));
+    let m = load_ok(&json).mesh;
+    assert_close(m.positions()[1], Vec3::X);
+    assert_close(m.positions()[2], -Vec3::Y);
+    assert_eq!(
+        m.uvs(),
+        &[
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 0.0)
+        ]
+    );
+    // A positive scale mirrors nothing: the winding is the file's.
+    assert_eq!(m.triangles(), &[[0, 1, 2]]);
+}
