@@ -185,18 +185,21 @@ pub(crate) fn read(path: &Path, bytes: &[u8], files: &dyn Files) -> Result<MeshF
     let buffers: Vec<&[u8]> = loaded.iter().map(|b| b.as_deref().unwrap_or(&[])).collect();
     let have: Vec<bool> = loaded.iter().map(Option::is_some).collect();
 
-    let mut materials: Vec<super::FileMaterial> = root
+    let materials: Vec<super::FileMaterial> = root
         .materials
         .iter()
         .enumerate()
         .map(|(i, m)| material::convert(&ctx, i, m, &buffers, &have, files, &mut warnings))
         .collect();
-    let default_id = materials.len() as u32;
+    // A primitive without a material takes the caller's default material (the scene's
+    // default, or the quick look's neutral one), as a PLY, STL or OBJ without materials does,
+    // so that the same mesh renders the same from every format; glTF's own default material
+    // (white, fully metallic and rough) would make such files look unlike the others.
+    let default_id = u32::MAX;
     let mut mesh = assemble(&ctx, &draws, &plans, &buffers, default_id)?;
-    if mesh.material_ids.contains(&default_id) {
-        materials.push(material::default_material());
-    }
-    if mesh.material_ids.iter().all(|&i| i == 0) {
+    // No ids: every triangle takes material 0, or the default when there is none.
+    let all = |id: u32| mesh.material_ids.iter().all(|&i| i == id);
+    if all(0) || (materials.is_empty() && all(default_id)) {
         mesh.material_ids.clear();
     }
     Ok(MeshFile {

@@ -97,7 +97,10 @@ pub(super) fn unlit(base: Vec3) -> Material {
     }
 }
 
-/// glTF's default material (white, metallic 1, roughness 1), for primitives without one.
+/// glTF's default material (white, metallic 1, roughness 1) under the rule. The reader does
+/// not use it: a primitive without a material takes the caller's default, as in the other
+/// formats (see `read`); the tests keep it to show what the rule makes of it.
+#[cfg(test)]
 pub(super) fn default_material() -> FileMaterial {
     FileMaterial {
         name: "default".to_string(),

@@ -185,10 +185,8 @@ fn nested_nodes_compose_parent_times_child() {
     for &nrm in m.normals() {
         assert_close(nrm, Vec3::Z);
     }
-    // The default material stands in for the primitive without one.
-    assert_eq!(f.materials.len(), 1);
-    assert_eq!(f.materials[0].name, "default");
-    assert!(f.material_ids.is_empty());
+    // No material: the caller's default stands in.
+    assert!(f.materials.is_empty() && f.material_ids.is_empty());
 }
 
 #[test]
@@ -411,10 +409,10 @@ fn primitives_without_attributes_others_have_get_defaults() {
     assert_close(m.colors()[4], Vec3::ONE);
     assert_eq!(m.uvs()[0], Vec2::new(0.25, 0.75));
     assert_eq!(m.uvs()[4], Vec2::ZERO);
-    // The second primitive takes the default material, after the file's.
-    assert_eq!(f.material_ids, vec![0, 1]);
-    assert_eq!(f.materials.len(), 2);
-    assert_eq!(f.materials[1], material::default_material());
+    // The second primitive has no material: it takes the caller's default (an id past the
+    // end of the file's).
+    assert_eq!(f.material_ids, vec![0, u32::MAX]);
+    assert_eq!(f.materials.len(), 1);
 }
 
 #[test]
@@ -734,8 +732,9 @@ fn material_rules() {
     ));
     let f = load_ok(&json);
     let names: Vec<&str> = f.materials.iter().map(|m| m.name.as_str()).collect();
-    // The primitive has no material: the default one is added.
-    assert_eq!(names, ["red", "sg", "flat", "", "default"]);
+    // The primitive has no material: it takes the caller's default (an id past the end).
+    assert_eq!(names, ["red", "sg", "flat", ""]);
+    assert_eq!(f.material_ids, [u32::MAX]);
     let red = f.materials[0].material;
     assert_eq!(red.diffuse_color, Vec3::X);
     assert_eq!(red.emission, Vec3::new(2.0, 1.0, 0.0));
@@ -891,8 +890,8 @@ fn khronos_box_textured_and_vertex_colors() {
     for (p, c) in m.positions().iter().zip(m.colors()) {
         assert_close(*c, *p);
     }
-    // No material: the default one.
-    assert_eq!(f.materials, vec![material::default_material()]);
+    // No material: the caller's default.
+    assert!(f.materials.is_empty() && f.material_ids.is_empty());
 }
 
 #[test]
