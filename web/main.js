@@ -445,13 +445,14 @@ for (const button of document.querySelectorAll('[data-preset]')) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// OBJ files: drop on the image or pick one
+// Mesh files (OBJ, PLY, STL, GLB, glTF with embedded data): drop on the image or pick one
 
 let objName = null;
 function loadObj(file) {
-  file.text().then((text) => {
-    worker.postMessage({ type: 'obj', text, name: file.name });
-  });
+  file.arrayBuffer().then(
+    (bytes) => worker.postMessage({ type: 'mesh', bytes, name: file.name }, [bytes]),
+    (e) => showMessage(`${file.name}: ${e.message || e}`),
+  );
 }
 function objLoaded({ name, error }) {
   if (error) {
@@ -461,7 +462,7 @@ function objLoaded({ name, error }) {
   objName = name;
   const option = $('object').querySelector('option[value="obj"]');
   option.disabled = false;
-  option.textContent = `OBJ: ${name}`;
+  option.textContent = `File: ${name}`;
   state.object = 'obj';
   $('object').value = 'obj';
   lastSent = null; // same params, new mesh

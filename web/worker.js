@@ -3,6 +3,8 @@
 //
 //   page -> worker  {type: 'render', params}      params: "key=value;key=value"
 //                   {type: 'obj', text, name}     an OBJ file's text
+//                   {type: 'mesh', bytes, name}   a mesh file's bytes (an ArrayBuffer): OBJ, PLY,
+//                                                 STL, GLB or glTF, by the name's extension
 //   worker -> page  {type: 'ready'} | {type: 'fatal', error}
 //                   {type: 'frame', params, width, height, pixels, ms, triangles}
 //                   {type: 'render-error', params, error}
@@ -15,7 +17,7 @@ const decoder = new TextDecoder();
 let wasmModule = null; // compiled once
 let ex = null; // the instance's exports
 let session = 0;
-let objText = null; // the last OBJ that loaded, re-sent after a restart
+let loaded = null; // the last mesh file that loaded, as f(): re-sent after a restart
 let fatal = false; // the module could not be loaded at all
 
 async function compile() {
@@ -37,12 +39,23 @@ async function start() {
   ex = instance.exports;
   session = ex.lp_session_new();
   if (!session) throw new Error('the renderer could not start');
-  if (objText !== null) withText(objText, (p, n) => ex.lp_load_obj(session, p, n));
+  if (loaded !== null) loaded();
 }
 
 // Calls f(ptr, len) with `text` copied into the module's memory.
 function withText(text, f) {
   const bytes = encoder.encode(text);
+  const ptr = ex.lp_alloc(bytes.length);
+  new Uint8Array(ex.memory.buffer, ptr, bytes.length).set(bytes);
+  try {
+    return f(ptr, bytes.length);
+  } finally {
+    ex.lp_free(ptr, bytes.length);
+  }
+}
+
+// Calls f(ptr, len) with `bytes` (a Uint8Array) copied into the module's memory.
+function withBytes(bytes, f) {
   const ptr = ex.lp_alloc(bytes.length);
   new Uint8Array(ex.memory.buffer, ptr, bytes.length).set(bytes);
   try {
@@ -72,21 +85,30 @@ function render(params) {
 }
 
 function loadObj(text, name) {
-  if (withText(text, (p, n) => ex.lp_load_obj(session, p, n)) !== 0) {
-    return { type: 'obj-loaded', name, error: lastError() };
-  }
-  objText = text;
+  const load = () => withText(text, (p, n) => ex.lp_load_obj(session, p, n));
+  if (load() !== 0) return { type: 'obj-loaded', name, error: lastError() };
+  loaded = load;
+  return { type: 'obj-loaded', name, error: null };
+}
+
+function loadMesh(buffer, name) {
+  const bytes = new Uint8Array(buffer);
+  const load = () => withText(name, (np, nn) => withBytes(bytes, (p, n) => ex.lp_load_mesh(session, np, nn, p, n)));
+  if (load() !== 0) return { type: 'obj-loaded', name, error: lastError() };
+  loaded = load;
   return { type: 'obj-loaded', name, error: null };
 }
 
 async function handle(msg) {
   let reply;
   try {
-    reply = msg.type === 'obj' ? loadObj(msg.text, msg.name) : render(msg.params);
+    if (msg.type === 'obj') reply = loadObj(msg.text, msg.name);
+    else if (msg.type === 'mesh') reply = loadMesh(msg.bytes, msg.name);
+    else reply = render(msg.params);
   } catch (e) {
     // A trap inside the module: report it and start over with a clean instance.
     const error = `renderer crashed (${e.message}); restarted`;
-    reply = msg.type === 'obj'
+    reply = msg.type === 'obj' || msg.type === 'mesh'
       ? { type: 'obj-loaded', name: msg.name, error }
       : { type: 'render-error', params: msg.params, error };
     try {

@@ -1,7 +1,8 @@
 // The browser test of the litpipe page, run by scripts/test-browser.sh with node's test runner.
 //
 // Headless Chromium loads the page from a static server, the test moves sliders, switches
-// modes, drags on the image, drops an OBJ file and applies the presets; after each step it
+// modes, drags on the image, drops mesh files (OBJ, binary STL, binary PLY; a glTF whose
+// buffer is missing must show an error) and applies the presets; after each step it
 // reads the canvas and compares it with the native render of the same parameter string
 // (examples/native_ref.rs): every channel must be within 1/255. It also measures the frame
 // rate of a slider drag, checks that the page logged no console errors, and saves a
@@ -86,7 +87,7 @@ async function canvas() {
 
 function nativeRender(params, obj) {
   const out = path.join(tmp, `ref-${comparisons}.rgba`);
-  const args = [...(obj ? ['--obj', obj] : []), params, out];
+  const args = [...(obj ? ['--mesh', obj] : []), params, out];
   const run = spawnSync(NATIVE_REF, args, { encoding: 'utf8' });
   assert.equal(run.status, 0, `native_ref failed: ${run.stderr}`);
   return fs.readFileSync(out);
@@ -319,6 +320,119 @@ test('an OBJ file dropped on the image becomes the object', async () => {
   await page.selectOption('#shading', 'gouraud');
   await page.selectOption('#normals', 'average');
   await expectNative('OBJ, Gouraud, averaged normals');
+});
+
+// Drops a file with these bytes on the image, as a user's drag from the desktop does.
+async function dropFile(name, bytes) {
+  await page.evaluate(
+    ([name, b64]) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const dt = new DataTransfer();
+      dt.items.add(new File([bytes], name, { type: 'application/octet-stream' }));
+      const target = document.getElementById('viewport');
+      target.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      target.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    },
+    [name, Buffer.from(bytes).toString('base64')],
+  );
+}
+
+// A UV sphere of radius 1 (segments x rings), as positions and counter-clockwise triangles.
+function uvSphere(segments, rings) {
+  const positions = [];
+  for (let r = 0; r <= rings; r++) {
+    const phi = (Math.PI * r) / rings;
+    for (let s = 0; s < segments; s++) {
+      const theta = (2 * Math.PI * s) / segments;
+      positions.push([Math.sin(phi) * Math.cos(theta), Math.cos(phi), -Math.sin(phi) * Math.sin(theta)]);
+    }
+  }
+  const triangles = [];
+  const at = (r, s) => r * segments + (s % segments);
+  for (let r = 0; r < rings; r++) {
+    for (let s = 0; s < segments; s++) {
+      const [a, b, c, d] = [at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s + 1)];
+      if (r > 0) triangles.push([a, b, d]);
+      if (r < rings - 1) triangles.push([d, b, c]);
+    }
+  }
+  return { positions, triangles };
+}
+
+// A binary STL of the triangles (facet normals zero, as many writers leave them).
+function binaryStl({ positions, triangles }) {
+  const buf = Buffer.alloc(84 + 50 * triangles.length);
+  buf.write('litpipe browser test', 0, 'latin1');
+  buf.writeUInt32LE(triangles.length, 80);
+  triangles.forEach((t, i) => {
+    const o = 84 + 50 * i;
+    t.forEach((v, k) => positions[v].forEach((x, j) => buf.writeFloatLE(x, o + 12 + 12 * k + 4 * j)));
+  });
+  return buf;
+}
+
+// A binary little-endian PLY with uchar vertex colours.
+function binaryPly({ positions, triangles }) {
+  const header = [
+    'ply', 'format binary_little_endian 1.0', `element vertex ${positions.length}`,
+    'property float x', 'property float y', 'property float z',
+    'property uchar red', 'property uchar green', 'property uchar blue',
+    `element face ${triangles.length}`, 'property list uchar int vertex_indices', 'end_header', '',
+  ].join('\n');
+  const body = Buffer.alloc(15 * positions.length + 13 * triangles.length);
+  positions.forEach((p, i) => {
+    p.forEach((x, j) => body.writeFloatLE(x, 15 * i + 4 * j));
+    p.forEach((x, j) => body.writeUInt8(Math.round(127.5 * (x + 1)), 15 * i + 12 + j));
+  });
+  triangles.forEach((t, i) => {
+    const o = 15 * positions.length + 13 * i;
+    body.writeUInt8(3, o);
+    t.forEach((v, k) => body.writeInt32LE(v, o + 1 + 4 * k));
+  });
+  return Buffer.concat([Buffer.from(header, 'latin1'), body]);
+}
+
+test('binary STL and PLY files dropped on the image render as natively', async () => {
+  await page.click('[data-preset="default"]');
+  const sphere = uvSphere(24, 12);
+  for (const [name, bytes] of [['sphere.stl', binaryStl(sphere)], ['sphere.ply', binaryPly(sphere)]]) {
+    objFile = path.join(tmp, name);
+    fs.writeFileSync(objFile, bytes);
+    await dropFile(name, bytes);
+    await page.waitForFunction((n) => window.litpipe.objName === n, name);
+    const params = await expectNative(`${name} drop`);
+    assert.match(params, /object=obj/);
+    assert.ok(!(await page.isVisible('#message')), `${name}: no error is shown`);
+    assert.match(await page.textContent('#object option[value="obj"]'), new RegExp(`File: ${name}`));
+    assert.match(await page.textContent('#stats'), new RegExp(`${sphere.triangles.length} triangles`));
+  }
+  await page.selectOption('#shading', 'gouraud');
+  await page.selectOption('#normals', 'average');
+  await expectNative('PLY, Gouraud, averaged normals');
+});
+
+test('a glTF whose buffer is a separate file shows an error naming it', async () => {
+  const gltf = JSON.stringify({
+    asset: { version: '2.0' },
+    buffers: [{ uri: 'triangle-data.bin', byteLength: 36 }],
+    bufferViews: [{ buffer: 0, byteLength: 36 }],
+    accessors: [{ bufferView: 0, componentType: 5126, count: 3, type: 'VEC3', min: [0, 0, 0], max: [1, 1, 0] }],
+    meshes: [{ primitives: [{ attributes: { POSITION: 0 } }] }],
+    nodes: [{ mesh: 0 }],
+    scenes: [{ nodes: [0] }],
+    scene: 0,
+  });
+  const before = await page.evaluate(() => window.litpipe.objName);
+  await dropFile('triangle.gltf', Buffer.from(gltf));
+  await page.waitForFunction(() => !document.getElementById('message').hidden);
+  const message = await page.textContent('#message');
+  assert.match(message, /triangle\.gltf/);
+  assert.match(message, /triangle-data\.bin/);
+  assert.equal(await page.evaluate(() => window.litpipe.objName), before, 'the previous mesh stays');
+  // An unknown extension is refused with the formats the page reads.
+  await dropFile('model.fbx', Buffer.from('not a mesh'));
+  await page.waitForFunction(() => /model\.fbx/.test(document.getElementById('message').textContent));
+  assert.match(await page.textContent('#message'), /\.ply/);
 });
 
 test('frame rate of a slider drag (teapot, Phong, 512 x 512)', async (t) => {

@@ -2,8 +2,11 @@
 //! page's canvas with.
 //!
 //! ```text
-//! cargo run --release -p litpipe-wasm --example native_ref -- [--obj FILE.obj] PARAMS OUT.rgba
+//! cargo run --release -p litpipe-wasm --example native_ref -- [--mesh FILE] PARAMS OUT.rgba
 //! ```
+//!
+//! `--mesh FILE` (or `--obj FILE`) loads a mesh file as the page loads a dropped one
+//! (`Session::load_mesh` with its bytes and name).
 //!
 //! PARAMS is the text the page passes to `lp_set` (`key=value;key=value`, applied to the
 //! defaults). OUT receives `4 * width * height` RGBA bytes, row 0 at the top; one JSON line on
@@ -15,21 +18,24 @@ use std::process::ExitCode;
 fn run() -> Result<String, String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut obj = None;
-    if let Some(i) = args.iter().position(|a| a == "--obj") {
+    if let Some(i) = args.iter().position(|a| a == "--mesh" || a == "--obj") {
         if i + 1 >= args.len() {
-            return Err("--obj needs a file".to_owned());
+            return Err(format!("{} needs a file", args[i]));
         }
         obj = Some(args.remove(i + 1));
         args.remove(i);
     }
     let [params, out] = &args[..] else {
-        return Err("usage: native_ref [--obj FILE.obj] PARAMS OUT.rgba".to_owned());
+        return Err("usage: native_ref [--mesh FILE] PARAMS OUT.rgba".to_owned());
     };
     let mut session = Session::new()?;
     if let Some(path) = obj {
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+        let bytes = std::fs::read(&path).map_err(|e| format!("{path}: {e}"))?;
+        let name = std::path::Path::new(&path)
+            .file_name()
+            .map_or_else(|| path.clone(), |n| n.to_string_lossy().into_owned());
         session
-            .load_obj(&text)
+            .load_mesh(&name, &bytes)
             .map_err(|e| format!("{path}: {e}"))?;
     }
     session.params.apply(params)?;

@@ -6,6 +6,8 @@
 //! buf = lp_alloc(len); write UTF-8 text at buf
 //! lp_set(s, buf, len)                         // "key=value;key=value", see session::Params
 //! lp_load_obj(s, buf, len)                    // an OBJ file's text; sets object=obj
+//! lp_load_mesh(s, name, name_len, buf, len)   // a mesh file's bytes, its format by the
+//!                                             // extension of the UTF-8 name; sets object=obj
 //! lp_free(buf, len)
 //! lp_render(s)                                // 0 on success
 //! read lp_width(s) * lp_height(s) * 4 RGBA bytes at lp_pixels(s)
@@ -123,6 +125,32 @@ pub unsafe extern "C" fn lp_load_obj(s: *mut Handle, ptr: *const u8, len: usize)
     // Safety: guaranteed by the caller.
     let (h, obj) = unsafe { (&mut *s, text(ptr, len)) };
     let result = h.session.load_obj(&obj);
+    h.status(result)
+}
+
+/// Reads the mesh file whose bytes are at `ptr` (OBJ, PLY, STL, GLB, or glTF with its buffers
+/// as data URIs; the format by the extension of the UTF-8 file name at `name`) and makes it the
+/// object. Returns 0 or -1.
+///
+/// # Safety
+/// `s` must be a live session, `name` point to `name_len` readable bytes and `ptr` to `len`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn lp_load_mesh(
+    s: *mut Handle,
+    name: *const u8,
+    name_len: usize,
+    ptr: *const u8,
+    len: usize,
+) -> i32 {
+    // Safety: guaranteed by the caller.
+    let (h, name) = unsafe { (&mut *s, text(name, name_len)) };
+    let bytes: &[u8] = if len == 0 {
+        &[]
+    } else {
+        // Safety: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    };
+    let result = h.session.load_mesh(&name, bytes);
     h.status(result)
 }
 

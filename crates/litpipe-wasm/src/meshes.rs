@@ -1,5 +1,6 @@
 //! The two meshes the page needs that are not built-in primitives (the lecture's T-junction and
-//! an OBJ file dropped on the page), and the choice of mesh for each object of the page.
+//! a mesh file dropped on the page: OBJ, PLY, STL, GLB or glTF), and the choice of mesh for
+//! each object of the page.
 
 use litpipe::Mesh;
 use litpipe::glam::Vec3;
@@ -26,7 +27,8 @@ pub enum ObjectKind {
     Plane,
     /// A cylinder patch whose upper half is refined and lower half is not: T-junctions.
     TJunction,
-    /// The OBJ file passed to the session.
+    /// The mesh file passed to the session (any format [`read_mesh`] reads; the name `obj`
+    /// in the parameter string is kept from when it was OBJ only).
     Obj,
 }
 
@@ -167,5 +169,29 @@ pub fn t_junction() -> Mesh {
 /// is merged, and the `vn` normals are kept when every face has them.
 pub fn parse_obj(text: &str) -> Result<Mesh, String> {
     litpipe_io::mesh_file::parse_obj(std::path::Path::new("the dropped OBJ file"), text)
+        .map_err(|e| e.to_string())
+}
+
+/// Reads a dropped mesh file with the command line's readers
+/// (`litpipe_io::mesh_file::read`), by the extension of `name`: OBJ, PLY, STL, GLB, or glTF
+/// whose buffers are data URIs. The file comes alone, so the files it names cannot be opened:
+/// an OBJ's `.mtl` is skipped (its materials are not used here anyway) and a glTF's external
+/// buffer is an error naming it. Every triangle is kept, with the file's normals when it has
+/// them for every vertex.
+pub fn read_mesh(name: &str, bytes: &[u8]) -> Result<Mesh, String> {
+    use litpipe_io::mesh_file::{Format, NoFiles, read};
+    let path = std::path::Path::new(name);
+    let format = Format::of_path(path).ok_or_else(|| {
+        let known: Vec<String> = Format::ALL
+            .iter()
+            .map(|f| format!(".{}", f.extension()))
+            .collect();
+        format!(
+            "{name}: not a mesh file the page reads (it reads {})",
+            known.join(", ")
+        )
+    })?;
+    read(format, path, bytes, &NoFiles)
+        .map(|file| file.mesh)
         .map_err(|e| e.to_string())
 }

@@ -21,7 +21,7 @@
 //!   cells 1 and dark cells 0.35: a texture stand-in that shows how `interpolation = screen`
 //!   bends what is drawn on a surface (the lecture's slide 36).
 
-use crate::meshes::{ObjectKind, parse_obj};
+use crate::meshes::{ObjectKind, parse_obj, read_mesh};
 use litpipe::glam::{Vec3, Vec4Swizzles};
 use litpipe::pipeline::output::encode;
 use litpipe::scene::{
@@ -386,6 +386,16 @@ impl Session {
     /// Parses an OBJ file's text and makes it the current object (`object=obj`).
     pub fn load_obj(&mut self, text: &str) -> Result<(), String> {
         let mesh = parse_obj(text)?;
+        self.obj = Some(Arc::new(mesh));
+        self.obj_generation += 1;
+        self.params.object = ObjectKind::Obj;
+        Ok(())
+    }
+
+    /// Reads a mesh file's bytes (OBJ, PLY, STL, GLB or glTF, by the extension of `name`) and
+    /// makes it the current object (`object=obj`).
+    pub fn load_mesh(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
+        let mesh = read_mesh(name, bytes)?;
         self.obj = Some(Arc::new(mesh));
         self.obj_generation += 1;
         self.params.object = ObjectKind::Obj;

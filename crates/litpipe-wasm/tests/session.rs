@@ -209,3 +209,101 @@ fn the_c_abi_round_trips() {
         lp_session_free(s);
     }
 }
+
+/// A binary STL of a tetrahedron (each facet's corners counter-clockwise from outside).
+fn tetrahedron_stl() -> Vec<u8> {
+    let p = [
+        [1.0f32, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ];
+    let faces = [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&(faces.len() as u32).to_le_bytes());
+    for f in faces {
+        bytes.extend_from_slice(&[0u8; 12]);
+        for v in f {
+            for x in p[v] {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0u8; 2]);
+    }
+    bytes
+}
+
+#[test]
+fn mesh_files_of_every_format_load_by_their_name() {
+    use litpipe_wasm::meshes::read_mesh;
+    let stl = read_mesh("tetra.STL", &tetrahedron_stl()).unwrap();
+    assert_eq!((stl.positions().len(), stl.triangles().len()), (4, 4));
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+               property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+               element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+               0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n";
+    let ply = read_mesh("tri.ply", ply.as_bytes()).unwrap();
+    assert_eq!(ply.triangles().len(), 1);
+    assert_eq!(ply.colors()[1], litpipe::glam::Vec3::new(0.0, 1.0, 0.0));
+    let obj = read_mesh(
+        "quad.obj",
+        b"mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n",
+    );
+    assert_eq!(obj.unwrap().triangles().len(), 1);
+
+    // A glTF whose buffer is a separate file: the page has only the dropped file.
+    let gltf = r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"data.bin","byteLength":36}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",
+                      "min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}"#;
+    let e = read_mesh("tri.gltf", gltf.as_bytes()).unwrap_err();
+    assert!(e.contains("tri.gltf") && e.contains("data.bin"), "{e}");
+    let e = read_mesh("model.fbx", b"").unwrap_err();
+    assert!(e.contains("model.fbx") && e.contains(".glb"), "{e}");
+    assert!(
+        read_mesh("bad.stl", &[0u8; 90])
+            .unwrap_err()
+            .contains("bad.stl")
+    );
+
+    let mut s = session("yaw=0;pitch=0");
+    s.load_mesh("tetra.stl", &tetrahedron_stl()).unwrap();
+    assert_eq!(s.params.object, ObjectKind::Obj);
+    s.render().unwrap();
+    assert_eq!(s.triangles(), 4);
+    assert!(covered(s.rgba()) > 300);
+    // A failed load keeps the mesh that was loaded.
+    assert!(s.load_mesh("x.gltf", gltf.as_bytes()).is_err());
+    s.render().unwrap();
+    assert_eq!(s.triangles(), 4);
+}
+
+#[test]
+fn the_c_abi_loads_mesh_bytes() {
+    use litpipe_wasm::*;
+    let copy = |b: &[u8]| {
+        let p = lp_alloc(b.len());
+        // Safety: p has b.len() writable bytes.
+        unsafe { std::ptr::copy_nonoverlapping(b.as_ptr(), p, b.len()) };
+        p
+    };
+    let stl = tetrahedron_stl();
+    // Safety: every pointer comes from the functions above and lives until freed.
+    unsafe {
+        let s = lp_session_new();
+        let (name, bytes) = (copy(b"t.stl"), copy(&stl));
+        assert_eq!(lp_load_mesh(s, name, 5, bytes, stl.len()), 0);
+        assert_eq!(lp_render(s), 0);
+        assert_eq!(lp_triangles(s), 4);
+        lp_free(name, 5);
+        lp_free(bytes, stl.len());
+        let name = copy(b"t.ply");
+        assert_eq!(lp_load_mesh(s, name, 5, std::ptr::null(), 0), -1);
+        lp_free(name, 5);
+        let error = std::slice::from_raw_parts(lp_error_ptr(s), lp_error_len(s));
+        assert!(std::str::from_utf8(error).unwrap().starts_with("t.ply"));
+        lp_session_free(s);
+    }
+}
