@@ -204,3 +204,132 @@ fn an_unknown_extension_names_the_formats() {
          .glb files"
     );
 }
+
+/// Renders `scene` (TOML, in `dir`) with term images and returns the four terms at pixel
+/// `(x, y)`: emission, ambient, diffuse, specular.
+fn terms_at(dir: &Path, scene: &str, x: u32, y: u32) -> [Vec3; 4] {
+    let path = write(dir, "terms.toml", scene);
+    let scene = litpipe_io::scene_file::load(&path).unwrap();
+    let outputs = litpipe::Outputs {
+        terms: true,
+        ..Default::default()
+    };
+    let frame = litpipe::Renderer::new(1)
+        .unwrap()
+        .render_with(&scene, outputs)
+        .unwrap();
+    let t = frame.terms.unwrap();
+    let i = 3 * (y * frame.width + x) as usize;
+    let at = |v: &[f32]| Vec3::new(v[i], v[i + 1], v[i + 2]);
+    [
+        at(&t.emission),
+        at(&t.ambient),
+        at(&t.diffuse),
+        at(&t.specular),
+    ]
+}
+
+/// A scene that looks straight down -z at the file `mesh` (two unit quads in z = 0, left and
+/// right of x = 0), lit by a directional light along -z: N = L = R = V = +z, so every term is
+/// its factors' product, `(R . V)^n = 1`.
+fn facing_scene(mesh: &str) -> String {
+    format!(
+        "[render]\nwidth = 40\nheight = 20\nviewer = \"infinite\"\ncull = \"none\"\n\
+         [camera]\neye = [0.0, 0.0, 5.0]\nprojection = \"orthographic\"\nheight = 1.0\n\
+         [ambient]\nintensity = [0.2, 0.3, 0.4]\n\
+         [[lights]]\nkind = \"directional\"\ndirection = [0.0, 0.0, -1.0]\n\
+         diffuse = [0.5, 0.6, 0.7]\nspecular = [0.9, 0.8, 0.7]\n\
+         [[objects]]\nmesh = \"{mesh}\"\n"
+    )
+}
+
+const IA: Vec3 = Vec3::new(0.2, 0.3, 0.4);
+const ID: Vec3 = Vec3::new(0.5, 0.6, 0.7);
+const IS: Vec3 = Vec3::new(0.9, 0.8, 0.7);
+
+fn assert_terms(got: [Vec3; 4], want: [Vec3; 4], what: &str) {
+    for (k, name) in ["emission", "ambient", "diffuse", "specular"]
+        .iter()
+        .enumerate()
+    {
+        assert!(
+            got[k].abs_diff_eq(want[k], 1e-6),
+            "{what} {name}: {} != {}",
+            got[k],
+            want[k]
+        );
+    }
+}
+
+#[test]
+fn mtl_materials_give_the_contracts_terms() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = "mtllib m.mtl\nv -1 -0.5 0\nv 0 -0.5 0\nv 0 0.5 0\nv -1 0.5 0\nv 1 -0.5 0\nv 1 0.5 0\n\
+               usemtl red\nf 1 2 3\nf 1 3 4\nusemtl shiny\nf 2 5 6\nf 2 6 3\n";
+    write(dir.path(), "quads.obj", obj);
+    write(dir.path(), "m.mtl", TWO_MATERIALS_MTL);
+    let scene = facing_scene("quads.obj");
+    // red: Ka (0.1, 0, 0), Kd (0.8, 0.1, 0.1), Ks 0.5, Ke (0, 0, 0.2), each with k = 1.
+    assert_terms(
+        terms_at(dir.path(), &scene, 10, 10),
+        [
+            Vec3::new(0.0, 0.0, 0.2),
+            Vec3::new(0.1, 0.0, 0.0) * IA,
+            Vec3::new(0.8, 0.1, 0.1) * ID,
+            Vec3::splat(0.5) * IS,
+        ],
+        "red",
+    );
+    // shiny: Kd (0.2, 0.3, 0.4), Ka left out (= Kd), Ks 1.
+    let kd = Vec3::new(0.2, 0.3, 0.4);
+    assert_terms(
+        terms_at(dir.path(), &scene, 30, 10),
+        [Vec3::ZERO, kd * IA, kd * ID, IS],
+        "shiny",
+    );
+}
+
+#[test]
+fn gltf_materials_give_the_documented_terms() {
+    use base64::Engine;
+    let positions: [f32; 18] = [
+        -1.0, -0.5, 0.0, 0.0, -0.5, 0.0, 0.0, 0.5, 0.0, // left
+        0.0, -0.5, 0.0, 1.0, -0.5, 0.0, 1.0, 0.5, 0.0, // right
+    ];
+    let bytes: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let uri = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    let gltf = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"buffers":[{{"byteLength":72,"uri":"data:application/octet-stream;base64,{uri}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":36}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[-1,-0.5,0],"max":[0,0.5,0]}},
+{{"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","min":[0,-0.5,0],"max":[1,0.5,0]}}],
+"materials":[
+ {{"pbrMetallicRoughness":{{"baseColorFactor":[0.6,0.4,0.2,1],"metallicFactor":0,"roughnessFactor":0.5}},
+   "emissiveFactor":[0.1,0.0,0.0]}},
+ {{"pbrMetallicRoughness":{{"baseColorFactor":[0.9,0.8,0.5,1],"metallicFactor":1,"roughnessFactor":1}}}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"material":0}},{{"attributes":{{"POSITION":1}},"material":1}}]}}]}}"#
+    );
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "quads.gltf", &gltf);
+    let scene = facing_scene("quads.gltf");
+    // Dielectric, roughness 0.5 (alpha 0.25): Od = C, Os = 0.04, n = 7.5, ks = (n + 2) / 2.
+    let c = Vec3::new(0.6, 0.4, 0.2);
+    assert_terms(
+        terms_at(dir.path(), &scene, 10, 12),
+        [
+            Vec3::new(0.1, 0.0, 0.0),
+            c * IA,
+            c * ID,
+            4.75 * Vec3::splat(0.04) * IS,
+        ],
+        "plastic",
+    );
+    // glTF's default parameters (metallic 1, roughness 1): all diffuse in the base colour.
+    let c = Vec3::new(0.9, 0.8, 0.5);
+    assert_terms(
+        terms_at(dir.path(), &scene, 30, 12),
+        [Vec3::ZERO, c * IA, c * ID, Vec3::ZERO],
+        "rough metal",
+    );
+}
