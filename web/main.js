@@ -456,7 +456,8 @@ function loadObj(file) {
 }
 function objLoaded({ name, error }) {
   if (error) {
-    showMessage(`${name}: ${error}`);
+    // The readers' messages start with the file's name already.
+    showMessage(error.startsWith(`${name}:`) ? error : `${name}: ${error}`);
     return;
   }
   objName = name;

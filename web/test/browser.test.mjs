@@ -426,8 +426,8 @@ test('a glTF whose buffer is a separate file shows an error naming it', async ()
   await dropFile('triangle.gltf', Buffer.from(gltf));
   await page.waitForFunction(() => !document.getElementById('message').hidden);
   const message = await page.textContent('#message');
-  assert.match(message, /triangle\.gltf/);
-  assert.match(message, /triangle-data\.bin/);
+  assert.match(message, /^triangle\.gltf: .*triangle-data\.bin/);
+  assert.doesNotMatch(message, /triangle\.gltf: triangle\.gltf/, 'the file is named once');
   assert.equal(await page.evaluate(() => window.litpipe.objName), before, 'the previous mesh stays');
   // An unknown extension is refused with the formats the page reads.
   await dropFile('model.fbx', Buffer.from('not a mesh'));
