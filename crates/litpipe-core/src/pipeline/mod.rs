@@ -477,7 +477,7 @@ struct Scratch {
     vertices: vertex::VertexStream,
     objects: Vec<vertex::ObjectInfo>,
     /// One set of tile buffers per worker thread, indexed by rayon's thread index.
-    tiles: Vec<Mutex<raster::TileBuffers>>,
+    tiles: Vec<Mutex<TileScratch>>,
     chunks: Vec<setup::Chunk>,
 }
 
@@ -583,6 +583,22 @@ impl Renderer {
     }
 }
 
+/// One worker's memory for the tile stage: the rasterizer's buffers, and shading's G-buffer
+/// for Phong and Gouraud shading many pixels at a time.
+struct TileScratch {
+    raster: raster::TileBuffers,
+    gbuffer: shade::GBuffer,
+}
+
+impl TileScratch {
+    fn new() -> Self {
+        TileScratch {
+            raster: raster::TileBuffers::new(),
+            gbuffer: shade::GBuffer::new(),
+        }
+    }
+}
+
 /// The most tiles the tile stage hands a thread at a time (see `render_frame`).
 const TILES_PER_TASK: usize = 2;
 
@@ -614,7 +630,7 @@ fn render_frame(
     let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
     let workers = rayon::current_num_threads() + 1;
     if tiles.len() < workers {
-        tiles.resize_with(workers, || Mutex::new(raster::TileBuffers::new()));
+        tiles.resize_with(workers, || Mutex::new(TileScratch::new()));
     }
 
     // 1. Vertex stage.
@@ -746,7 +762,10 @@ fn render_frame(
             return 0;
         }
         let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
-        let buf = &mut *guard;
+        let TileScratch {
+            raster: buf,
+            gbuffer,
+        } = &mut *guard;
         raster::raster_tile(
             ctx.simd,
             chunks,
@@ -755,7 +774,7 @@ fn render_frame(
             outputs.coverage,
             attributes,
         );
-        shade::shade_tile(&inputs, rect, buf, &target, outputs);
+        shade::shade_tile(&inputs, rect, buf, gbuffer, &target, outputs);
         // Counted in u32, which vectorises (a usize count does not, on baseline x86-64).
         buf.id
             .iter()

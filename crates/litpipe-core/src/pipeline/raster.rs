@@ -27,9 +27,6 @@ pub(crate) struct TileBuffers {
     pub coverage: Vec<u32>,
     /// How many triangles the tile's bins held.
     pub binned: usize,
-    /// The visible pixels' geometry or colours, for Phong and Gouraud shading many pixels at a
-    /// time.
-    pub gbuffer: super::shade::GBuffer,
 }
 
 impl TileBuffers {
@@ -42,7 +39,6 @@ impl TileBuffers {
             id: vec![NO_TRIANGLE; n + WINDOW],
             coverage: vec![0; n],
             binned: 0,
-            gbuffer: super::shade::GBuffer::new(),
         }
     }
 }

@@ -1,0 +1,401 @@
+//! Phong shading: the vertex normals and eye-space positions interpolated, the normal
+//! renormalised and the equation evaluated per pixel (slide 28), a pixel at a time (the
+//! reference) or in three passes over the tile's G-buffer.
+
+use super::encode::{encode_lanes, packed_background, write_rows};
+use super::gbuffer::{GBuffer, GROUP, STAGE};
+use super::planes::{Corners, LanePlanes, Planes};
+use super::runs::{DIRECT_RUN, Runs, cache_pays, cached, dense, lane_numbers};
+use super::{ShadeInputs, material_of, shade_pixel};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::{Avx2x8, Avx2x16};
+use crate::lanes::{Lanes, V3, Wide};
+use crate::lighting::illuminate_lanes;
+use crate::pipeline::batch::{self, material_gather, material_splat};
+use crate::pipeline::output;
+use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
+use crate::pipeline::setup::{Chunk, TILE, TriSetup};
+use crate::pipeline::{FrameContext, FrameTarget, SimdLevel};
+use crate::scene::{Interpolation, Shading};
+use glam::Vec3;
+
+/// Eye-space positions and shading normals (not yet renormalised, already flipped for
+/// two-sided back faces) of a set-up triangle as attribute planes: computed once per triangle
+/// and reused for each of its pixels.
+#[derive(Clone, Copy)]
+pub(crate) struct TriGeometry {
+    pub(super) planes: Planes<6>,
+}
+
+impl TriGeometry {
+    #[inline(always)]
+    pub(crate) fn new(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Self {
+        let ctx = inputs.ctx;
+        let corners = Corners::of(chunk, tri);
+        let v = inputs.vertices;
+        let mut n = if ctx.settings.shading == Shading::Flat {
+            // The face normal of the original corners, as flat shading's colour has it.
+            let p = tri.corners.map(|i| v.eye_position[i as usize].into());
+            let object = inputs.triangles.objects[tri.object as usize];
+            let sign = if object.mirrored { -1.0 } else { 1.0 };
+            [batch::centroid_and_normal(&p, sign).1.into(); 3]
+        } else {
+            corners.values(&v.eye_normal)
+        };
+        if tri.back_facing() && ctx.settings.two_sided {
+            n = n.map(|n| -n);
+        }
+        let p = corners.values(&v.eye_position);
+        let values = std::array::from_fn(|i| [p[i].x, p[i].y, p[i].z, n[i].x, n[i].y, n[i].z]);
+        TriGeometry {
+            planes: Planes::new(tri, ctx.settings.interpolation, values),
+        }
+    }
+
+    /// The eye-space position and unit shading normal at pixel `(x, y)`.
+    #[inline]
+    pub(crate) fn at(&self, x: i32, y: i32) -> (Vec3, Vec3) {
+        let (dx, dy) = self.planes.offsets(x, y);
+        let (p, n) = self
+            .planes
+            .splat::<f32>()
+            .position_normal(dx, dy, self.planes.perspective);
+        (p.into(), n.into())
+    }
+}
+
+/// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the many-wide path.
+pub(super) fn shade_tile_reference(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    buf: &TileBuffers,
+    target: &FrameTarget,
+) {
+    let encoding = inputs.ctx.settings.encoding;
+    let background = output::encode(inputs.ctx.settings.background, encoding);
+    let width = (rect[2] - rect[0] + 1) as usize;
+    for y in rect[1]..=rect[3] {
+        let start = ((y - rect[1]) as u32 * TILE) as usize;
+        // Safety: tiles are disjoint, so this tile's rows are written by this thread alone,
+        // and `rect` lies inside the image.
+        let row = unsafe { target.color_row(y as usize, rect[0] as usize, width) };
+        for (k, out) in row.chunks_exact_mut(3).enumerate() {
+            let id = buf.id[start + k];
+            let bytes = if id == NO_TRIANGLE {
+                background
+            } else {
+                output::encode(shade_pixel(inputs, id, rect[0] + k as i32, y), encoding)
+            };
+            out.copy_from_slice(&bytes);
+        }
+    }
+}
+
+/// Phong shading many pixels at a time: pass 1 interpolates every visible pixel's eye-space
+/// position and normal into the tile's G-buffer (structure of arrays), pass 2 evaluates the
+/// equation on groups of 8 or 16 with [`illuminate_lanes`] and writes each pixel's bytes, pass 3
+/// writes the rows. The result is bit-identical to the per-pixel path: pass 1 is the same
+/// [`LanePlanes::position_normal`] as [`geometry`](super::geometry), pass 2 the same equation
+/// with the same operations per lane.
+pub(super) fn shade_tile_lanes(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    buf: &TileBuffers,
+    gb: &mut GBuffer,
+    target: &FrameTarget,
+) {
+    let ctx = inputs.ctx;
+    // Pass 1: geometry of the visible pixels.
+    let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, buf.binned, gb);
+    // Pad the last group with copies of the last pixel.
+    if count > 0 {
+        for i in count..count.next_multiple_of(GROUP) {
+            gb.copy_entry(count - 1, i);
+        }
+    }
+    // Pass 2: the equation, many pixels at a time, into the tile's bytes.
+    light_groups_dispatch(ctx.simd, gb, count, ctx);
+    // Pass 3: the tile's bytes (background from pass 1, shaded pixels from pass 2) into the
+    // frame's rows.
+    write_rows(rect, &gb.rgb, target);
+}
+
+/// Runs [`geometry_pass`] compiled for `level`; returns the number of visible pixels.
+fn geometry_dispatch(
+    level: SimdLevel,
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    binned: usize,
+    gb: &mut GBuffer,
+) -> usize {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { geometry_pass_avx512(inputs, rect, ids, binned, gb) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { geometry_pass_avx2(inputs, rect, ids, binned, gb) }
+        }
+        _ => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4>(inputs, rect, ids, binned, gb),
+    }
+}
+
+simd_fns! {
+    fn (geometry_pass_avx2, geometry_pass_avx512)(
+        inputs: &ShadeInputs,
+        rect: Rect,
+        ids: &[u32],
+        binned: usize,
+        gb: &mut GBuffer,
+    ) -> usize {
+        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8>(inputs, rect, ids, binned, gb),
+        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8>(inputs, rect, ids, binned, gb),
+    }
+}
+
+/// Pass 1 of [`shade_tile_lanes`]: every visible pixel's position, normal, material and place
+/// in the tile into the G-buffer. A group writes up to `N - 1` lanes past its last pixel, which
+/// later pixels overwrite (the G-buffer has room for them).
+///
+/// A run's whole groups of `N` are lit here; what is left of it goes to the G-buffer in one
+/// group of `N`, or of `M = N / 2` lanes (`H`) if it fits: half of the runs' leftovers at
+/// 10k-100k triangles are 8 pixels or fewer, and an `M`-lane group costs half as much (10k Phong
+/// 1T -6%; a third width of 4 lanes for leftovers of 1-4 pixels measured no gain). Lanes are
+/// independent, so the width changes no bits.
+#[inline(always)]
+fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    binned: usize,
+    gb: &mut GBuffer,
+) -> usize {
+    if cache_pays(rect, ids, dense(rect, binned)) {
+        geometry_runs::<W, H, N, M, true>(inputs, rect, ids, gb)
+    } else {
+        geometry_runs::<W, H, N, M, false>(inputs, rect, ids, gb)
+    }
+}
+
+/// [`geometry_pass`] with the triangle cache or without it (`CACHED`, [`cache_pays`]).
+#[inline(always)]
+fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const CACHED: bool>(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    ids: &[u32],
+    gb: &mut GBuffer,
+) -> usize {
+    let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
+    let mut count = 0;
+    // A direct-mapped cache of triangles' constants by id ([`cache_pays`]), taken out of the
+    // G-buffer (no allocation) so that an entry can be borrowed while the G-buffer is written.
+    let mut cache = std::mem::take(&mut gb.cache);
+    if CACHED {
+        cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+    }
+    let lane_offsets = W::from_array(lane_numbers());
+    let packed_background = packed_background(inputs.ctx);
+    gb.stage.len = 0;
+    for (id, at, x, y, run) in Runs::new(rect, ids) {
+        if id == NO_TRIANGLE {
+            // Background runs go straight into the tile's bytes.
+            gb.rgb[at..at + run].fill(packed_background);
+            continue;
+        }
+        let make = || {
+            let (chunk, tri) = inputs.lookup(id);
+            (
+                TriGeometry::new(inputs, chunk, tri),
+                material_of(inputs, tri),
+            )
+        };
+        let made;
+        let &(ref g, material) = if CACHED {
+            cached(&mut cache, id, make)
+        } else {
+            made = make();
+            &made
+        };
+        let (dx0, dy) = g.planes.offsets(x, y);
+        if run >= DIRECT_RUN {
+            // Whole groups of `N`, then the rest in one group of `N`, or of `M` if it fits.
+            let whole = run - run % N;
+            let rest = run - whole;
+            if whole > 0 || rest > M {
+                let t = g.planes.splat::<W>();
+                for group in (0..whole).step_by(N) {
+                    let dx = W::splat(dx0 + group as f32) + lane_offsets;
+                    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
+                    // A whole group of one triangle: lit here, without the trip through the
+                    // G-buffer (the same operations per lane as `light_groups`).
+                    let m = material_splat::<W>(&inputs.ctx.materials[material as usize]);
+                    let packed = light_packed::<W, N>(inputs.ctx, p, n, &m);
+                    gb.rgb[at + group..at + group + N].copy_from_slice(&packed);
+                }
+                if rest > M {
+                    let run = (at + whole, rest, material);
+                    count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
+                }
+            }
+            if rest > 0 && rest <= M {
+                let t = g.planes.splat::<H>();
+                let run = (at + whole, rest, material);
+                count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
+            }
+        } else {
+            for j in 0..run {
+                gb.stage
+                    .push(&g.planes, dx0 + j as f32, dy, material, (at + j) as u16);
+                if gb.stage.len == STAGE {
+                    count = flush_stage::<W, N>(gb, count, perspective);
+                }
+            }
+        }
+    }
+    gb.cache = cache;
+    flush_stage::<W, N>(gb, count, perspective)
+}
+
+/// Interpolates a run of `len <= N` pixels of one triangle, `(at, len, material)` with `at` its
+/// first pixel's place in the tile, into the G-buffer from entry `count` on; `(dx, dy)` is the
+/// first pixel's offset from the planes' origin. Returns the new count.
+#[inline(always)]
+fn put_run<W: Wide<N>, const N: usize>(
+    gb: &mut GBuffer,
+    count: usize,
+    t: &LanePlanes<W, 6>,
+    dx: f32,
+    dy: f32,
+    (at, len, material): (usize, usize, u32),
+    perspective: bool,
+) -> usize {
+    debug_assert!(len <= N);
+    let mut pixels = [0u16; N];
+    for (lane, pixel) in pixels.iter_mut().enumerate() {
+        *pixel = (at + lane) as u16;
+    }
+    let dx = W::splat(dx) + W::from_array(lane_numbers());
+    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
+    gb.put_lanes(count, &p, &n, &[material; N], &pixels);
+    count + len
+}
+
+/// Interpolates the staged pixels into the G-buffer from entry `count` on; returns the new
+/// count.
+#[inline(always)]
+fn flush_stage<W: Wide<N>, const N: usize>(
+    gb: &mut GBuffer,
+    mut count: usize,
+    perspective: bool,
+) -> usize {
+    let len = gb.stage.len;
+    for base in (0..len).step_by(N) {
+        let st = &*gb.stage.fields;
+        let (t, dx, dy) = st.planes::<W, N, 6>(base);
+        let (p, n) = t.position_normal(dx, dy, perspective);
+        let pixels: [u16; N] = gb.stage.pixel[base..base + N].try_into().expect("N lanes");
+        let materials: [u32; N] = gb.stage.material[base..base + N]
+            .try_into()
+            .expect("N lanes");
+        gb.put_lanes(count, &p, &n, &materials, &pixels);
+        count += (len - base).min(N);
+    }
+    gb.stage.len = 0;
+    count
+}
+
+/// Runs [`light_groups`] compiled for `level`: sixteen lanes with AVX-512, eight otherwise.
+fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => {
+            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
+            unsafe { light_groups_avx512(gb, count, ctx) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2 => {
+            // Safety: as above.
+            unsafe { light_groups_avx2(gb, count, ctx) }
+        }
+        _ => light_groups::<Lanes<8>, 8>(gb, count, ctx),
+    }
+}
+
+simd_fns! {
+    fn (light_groups_avx2, light_groups_avx512)(
+        gb: &mut GBuffer,
+        count: usize,
+        ctx: &FrameContext,
+    ) {
+        avx2: light_groups::<Avx2x16, 16>(gb, count, ctx),
+        avx512: light_groups::<Lanes<16>, 16>(gb, count, ctx),
+    }
+}
+
+/// Pass 2 of [`shade_tile_lanes`], `N` pixels at a time; inlined into each SIMD level's
+/// function. The G-buffer is padded to a multiple of [`GROUP`] pixels.
+#[inline(always)]
+fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+    // The entries as groups of `N`, checked once here rather than at every group.
+    let padded = count.next_multiple_of(N);
+    let (px, py, pz) = (
+        groups::<N>(&gb.px, padded),
+        groups::<N>(&gb.py, padded),
+        groups::<N>(&gb.pz, padded),
+    );
+    let (nx, ny, nz) = (
+        groups::<N>(&gb.nx, padded),
+        groups::<N>(&gb.ny, padded),
+        groups::<N>(&gb.nz, padded),
+    );
+    let materials = gb.material[..padded].as_chunks::<N>().0;
+    let pixels = gb.pixel[..padded].as_chunks::<N>().0;
+    let rgb: &mut [u32; (TILE * TILE) as usize] = (&mut gb.rgb[..(TILE * TILE) as usize])
+        .try_into()
+        .expect("a tile");
+    for g in 0..px.len() {
+        let p = V3 {
+            x: W::from_array(px[g]),
+            y: W::from_array(py[g]),
+            z: W::from_array(pz[g]),
+        };
+        let n = V3 {
+            x: W::from_array(nx[g]),
+            y: W::from_array(ny[g]),
+            z: W::from_array(nz[g]),
+        };
+        let mats = &materials[g];
+        let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
+            material_splat::<W>(&ctx.materials[mats[0] as usize])
+        } else {
+            material_gather::<W, N>(ctx, mats)
+        };
+        for (&pixel, packed) in pixels[g].iter().zip(light_packed::<W, N>(ctx, p, n, &m)) {
+            // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
+            debug_assert!(u32::from(pixel) < TILE * TILE);
+            rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
+        }
+    }
+}
+
+/// The equation at `N` points, encoded and packed as [`encode_lanes`] packs them.
+#[inline(always)]
+fn light_packed<W: Wide<N>, const N: usize>(
+    ctx: &FrameContext,
+    p: V3<W>,
+    n: V3<W>,
+    m: &crate::lighting::LaneMaterial<W>,
+) -> [u32; N] {
+    let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    encode_lanes(&c, ctx.settings.encoding)
+}
+
+/// The first `len` entries of `a` (a multiple of `N`) as groups of `N`.
+#[inline(always)]
+fn groups<const N: usize>(a: &[f32], len: usize) -> &[[f32; N]] {
+    a[..len].as_chunks::<N>().0
+}
