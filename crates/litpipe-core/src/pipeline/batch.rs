@@ -1,14 +1,14 @@
 //! The illumination equation over arrays of points, at the frame's SIMD level: per vertex for
-//! Gouraud shading (stage 1) and per triangle for flat shading (stage 3, with the centroids
-//! and face normals computed the same way).
+//! Gouraud shading (stage 1, [`illuminate_points`]) and, with the helpers here, per triangle
+//! for flat shading (stage 3, `setup::flat_colors`), with the centroids and face normals
+//! computed the same way ([`centroid_and_normal`]). It uses no stage's types: the vertex and
+//! setup stages both call it.
 //!
 //! Every level evaluates [`illuminate_lanes`], the one equation, with the same operations per
 //! lane, so every level gives the same colours bit for bit; `SimdLevel::Scalar` goes one point
 //! at a time and is the reference.
 
-use super::setup::TriSetup;
-use super::vertex::ObjectInfo;
-use super::{FrameContext, SimdLevel};
+use super::frame::{FrameContext, SimdLevel};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::Avx2x16;
 use crate::lanes::{Lanes, Real, V3, Wide};
@@ -101,97 +101,10 @@ fn points<W: Wide<N>, const N: usize>(
     }
 }
 
-/// Flat shading: each triangle's unclamped colour, the equation once at its centroid with its
-/// face normal `(B - A) x (C - A)` of the eye-space corners, unit length (flipped for mirrored
-/// objects and for back faces lit two-sided), into `out` (resized to `tris`). Every level runs
-/// [`flat_lanes`], with one lane for `SimdLevel::Scalar`.
-pub(crate) fn flat_colors(
-    ctx: &FrameContext,
-    tris: &[TriSetup],
-    objects: &[ObjectInfo],
-    eye_position: &[Vec3],
-    out: &mut Vec<Vec3>,
-) {
-    out.clear();
-    out.resize(tris.len(), Vec3::ZERO);
-    let f = FlatInputs {
-        ctx,
-        tris,
-        objects,
-        eye_position,
-    };
-    match ctx.simd {
-        SimdLevel::Scalar => flat_lanes::<Lanes<1>, 1>(&f, out),
-        #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
-            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { flat_avx512(&f, out) }
-        }
-        #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
-            // Safety: as above.
-            unsafe { flat_avx2(&f, out) }
-        }
-        _ => flat_lanes::<Lanes<8>, 8>(&f, out),
-    }
-}
-
-/// What [`flat_colors`] reads.
-struct FlatInputs<'a> {
-    ctx: &'a FrameContext,
-    tris: &'a [TriSetup],
-    objects: &'a [ObjectInfo],
-    eye_position: &'a [Vec3],
-}
-
-simd_fns! {
-    fn (flat_avx2, flat_avx512)(f: &FlatInputs, out: &mut [Vec3]) {
-        avx2: flat_lanes::<Avx2x16, 16>(f, out),
-        avx512: flat_lanes::<Lanes<16>, 16>(f, out),
-    }
-}
-
-/// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle.
-#[inline(always)]
-fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
-    let ctx = f.ctx;
-    let two_sided = ctx.settings.two_sided;
-    for base in (0..f.tris.len()).step_by(N) {
-        let len = (f.tris.len() - base).min(N);
-        let mut p = [V3::<Lanes<N>>::default(); 3];
-        let mut sign = Lanes::<N>([1.0; N]);
-        let mut ids = [0u32; N];
-        #[allow(clippy::needless_range_loop)] // Lane i of several arrays.
-        for i in 0..N {
-            let tri = &f.tris[base + i.min(len - 1)];
-            for (corner, &v) in p.iter_mut().zip(&tri.corners) {
-                let q = f.eye_position[v as usize];
-                (corner.x.0[i], corner.y.0[i], corner.z.0[i]) = (q.x, q.y, q.z);
-            }
-            let object = f.objects[tri.object as usize];
-            // (B - A) x (C - A) is the inverse-transpose normal up to the sign of the
-            // model-view determinant.
-            let flip = object.mirrored != (tri.back_facing() && two_sided);
-            sign.0[i] = if flip { -1.0 } else { 1.0 };
-            ids[i] = object.material;
-        }
-        let (centroid, n) = centroid_and_normal(
-            &[wide3(p[0]), wide3(p[1]), wide3(p[2])],
-            W::from_array(sign.0),
-        );
-        let m = if ids.iter().fold(true, |same, &id| same & (id == ids[0])) {
-            material_splat::<W>(&ctx.materials[ids[0] as usize])
-        } else {
-            material_gather::<W, N>(ctx, &ids)
-        };
-        light_into(ctx, centroid, n, &m, &mut out[base..base + len]);
-    }
-}
-
 /// Flat shading's point and normal of a triangle with eye-space corners `p`: the centroid and
 /// the unit face normal `(B - A) x (C - A)` times `sign` (-1 for mirrored objects and for back
 /// faces lit two-sided), one triangle per lane. The one computation for the colour
-/// ([`flat_colors`]), the term images and the normal image.
+/// (`setup::flat_colors`), the term images and the normal image.
 #[inline(always)]
 pub(crate) fn centroid_and_normal<R: Real>(p: &[V3<R>; 3], sign: R) -> (V3<R>, V3<R>) {
     let n = unit_or_zero(cross(p[1] - p[0], p[2] - p[0])) * sign;
@@ -200,7 +113,7 @@ pub(crate) fn centroid_and_normal<R: Real>(p: &[V3<R>; 3], sign: R) -> (V3<R>, V
 
 /// The equation at `N` points; the first `out.len()` lanes go to `out`.
 #[inline(always)]
-fn light_into<W: Wide<N>, const N: usize>(
+pub(crate) fn light_into<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
     p: V3<W>,
     n: V3<W>,
@@ -216,7 +129,7 @@ fn light_into<W: Wide<N>, const N: usize>(
 
 /// Array lanes as the level's lane type.
 #[inline(always)]
-fn wide3<W: Wide<N>, const N: usize>(v: V3<Lanes<N>>) -> V3<W> {
+pub(crate) fn wide3<W: Wide<N>, const N: usize>(v: V3<Lanes<N>>) -> V3<W> {
     V3 {
         x: W::from_array(v.x.0),
         y: W::from_array(v.y.0),

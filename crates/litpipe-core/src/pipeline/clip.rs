@@ -14,6 +14,7 @@
 //! in both. Each edge is therefore intersected from its endpoints in a canonical order (by their
 //! bit patterns), never in the order the polygon happens to walk it.
 
+use super::viewport::{PLANES, distance};
 use glam::{Vec2, Vec3, Vec4};
 
 /// A vertex of a clipped polygon.
@@ -25,46 +26,10 @@ pub(crate) struct ClipVertex {
     pub bary: Vec3,
 }
 
-/// The six planes, as bits of an outcode.
-pub(crate) const NEAR: u8 = 1;
-pub(crate) const FAR: u8 = 2;
-pub(crate) const LEFT: u8 = 4;
-pub(crate) const RIGHT: u8 = 8;
-pub(crate) const BOTTOM: u8 = 16;
-pub(crate) const TOP: u8 = 32;
-const PLANES: [u8; 6] = [NEAR, FAR, LEFT, RIGHT, BOTTOM, TOP];
-
 /// The largest polygon one plane can add a vertex to: 3 + 6.
 const MAX_POLYGON: usize = 9;
 /// The most triangles a clipped triangle fans into.
 pub(crate) const MAX_CLIPPED_TRIANGLES: usize = MAX_POLYGON - 2;
-
-/// Signed distance of `p` to `plane`, in clip units; inside when >= 0.
-#[inline]
-fn distance(p: Vec4, plane: u8, guard: Vec2) -> f32 {
-    match plane {
-        NEAR => p.z + p.w,
-        FAR => p.w - p.z,
-        LEFT => guard.x * p.w + p.x,
-        RIGHT => guard.x * p.w - p.x,
-        BOTTOM => guard.y * p.w + p.y,
-        _ => guard.y * p.w - p.y,
-    }
-}
-
-/// The planes `p` is outside of. A NaN distance counts as outside, so a vertex with a NaN
-/// coordinate is outside every plane that coordinate enters.
-#[inline]
-pub(crate) fn outcode(p: Vec4, guard: Vec2) -> u8 {
-    let mut code = 0;
-    for plane in PLANES {
-        let d = distance(p, plane, guard);
-        if d.is_nan() || d < 0.0 {
-            code |= plane;
-        }
-    }
-    code
-}
 
 /// The point where the edge `a`-`b` crosses `plane`, computed the same way whichever way
 /// round the edge is given.
@@ -142,19 +107,9 @@ pub(crate) fn clip_triangle(v: [Vec4; 3], codes: [u8; 3], guard: Vec2) -> Clippe
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pipeline::viewport::outcode;
 
     const G: Vec2 = Vec2::new(4.0, 4.0);
-
-    #[test]
-    fn outcodes_name_the_planes() {
-        assert_eq!(outcode(Vec4::new(0.0, 0.0, 0.0, 1.0), G), 0);
-        assert_eq!(outcode(Vec4::new(0.0, 0.0, -2.0, 1.0), G), NEAR);
-        assert_eq!(
-            outcode(Vec4::new(5.0, -5.0, 2.0, 1.0), G),
-            FAR | RIGHT | BOTTOM
-        );
-        assert_eq!(outcode(Vec4::new(f32::NAN, 0.0, 0.0, 1.0), G), LEFT | RIGHT);
-    }
 
     #[test]
     fn near_clip_keeps_the_part_in_front_and_every_vertex_inside() {

@@ -47,20 +47,12 @@ macro_rules! simd_fns {
     };
 }
 
-/// Asks the CPU to bring the cache line of `p` towards the caches; nothing on other
-/// architectures. Any address will do: prefetching has no effect on memory and never faults.
-#[inline(always)]
-pub(crate) fn prefetch_line(p: *const u8) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch reads nothing the program sees and cannot fault.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
-
+// What the stages share; none of these uses a stage.
 pub(crate) mod batch;
+pub(crate) mod frame;
+pub(crate) mod viewport;
+// The stages, in pipeline order: each uses the modules above and the earlier stages only,
+// except that shade calls output's encoding per pixel (output uses no other module).
 pub(crate) mod clip;
 pub mod output;
 pub(crate) mod raster;
@@ -68,167 +60,15 @@ pub(crate) mod setup;
 pub(crate) mod shade;
 pub(crate) mod vertex;
 
-use crate::lighting::{EyeLight, LightingModel};
-use crate::scene::{Material, RenderSettings, Scene, Shading};
+use frame::{FrameContext, FrameTarget};
+pub use frame::{Outputs, SimdLevel};
+
+use crate::lighting::EyeLight;
+use crate::scene::{Material, Scene, Shading};
 use crate::validate::{self, SceneError};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::Mutex;
-
-/// How the vertex lighting, the flat colours, rasterization and Gouraud and Phong shading are
-/// compiled and how many points each step takes. Every level gives the same image, bit for
-/// bit: the same operations in the same order per pixel, only more pixels per instruction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum SimdLevel {
-    /// One pixel at a time: the reference.
-    Scalar,
-    /// Eight at a time in portable code (SSE2 on x86-64).
-    Lanes8,
-    /// Sixteen at a time compiled for AVX2 (with FMA, BMI1/2, LZCNT and POPCNT, as every
-    /// AVX2 CPU has; no multiply and add is fused, which would change results): two 8-wide
-    /// registers per value, which gives the long dependency chains of `pow` twice the
-    /// independent work.
-    Avx2,
-    /// Sixteen at a time compiled for AVX-512 F, VL, BW and DQ (Skylake-SP and later): the
-    /// last three give the compiler masked and narrow-integer forms of the vector code.
-    Avx512,
-}
-
-#[cfg(target_arch = "x86_64")]
-use std::arch::is_x86_feature_detected as has;
-
-/// The bit-manipulation extensions every CPU with AVX2 has (Haswell and later), which the
-/// AVX2 and AVX-512 functions are also compiled with.
-#[cfg(target_arch = "x86_64")]
-fn x86_bit_features() -> bool {
-    has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt")
-}
-
-impl SimdLevel {
-    /// Every level, from the reference up.
-    pub const ALL: [SimdLevel; 4] = [
-        SimdLevel::Scalar,
-        SimdLevel::Lanes8,
-        SimdLevel::Avx2,
-        SimdLevel::Avx512,
-    ];
-
-    /// Whether this CPU can run the level.
-    pub fn is_supported(self) -> bool {
-        match self {
-            SimdLevel::Scalar | SimdLevel::Lanes8 => true,
-            #[cfg(target_arch = "x86_64")]
-            SimdLevel::Avx2 => has!("avx2") && has!("fma") && x86_bit_features(),
-            #[cfg(target_arch = "x86_64")]
-            SimdLevel::Avx512 => {
-                has!("avx512f")
-                    && has!("avx512vl")
-                    && has!("avx512bw")
-                    && has!("avx512dq")
-                    && x86_bit_features()
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => false,
-        }
-    }
-
-    /// The best level this CPU supports.
-    pub fn detect() -> Self {
-        *SimdLevel::ALL
-            .iter()
-            .rev()
-            .find(|l| l.is_supported())
-            .unwrap_or(&SimdLevel::Scalar)
-    }
-
-    /// The level's name, as `--simd` takes it.
-    pub fn name(self) -> &'static str {
-        match self {
-            SimdLevel::Scalar => "scalar",
-            SimdLevel::Lanes8 => "lanes8",
-            SimdLevel::Avx2 => "avx2",
-            SimdLevel::Avx512 => "avx512",
-        }
-    }
-}
-
-/// Values that are fixed for a frame: matrices, eye-space lights, materials.
-pub(crate) struct FrameContext {
-    pub settings: RenderSettings,
-    pub eye_from_world: Mat4,
-    pub clip_from_eye: Mat4,
-    pub lights: Vec<EyeLight>,
-    pub ambient: Vec3,
-    pub model: LightingModel,
-    pub materials: Vec<Material>,
-    /// Whether the per-term images are wanted, and which light's contribution.
-    pub terms: bool,
-    pub chosen_light: Option<usize>,
-    pub simd: SimdLevel,
-}
-
-impl FrameContext {
-    /// The frame's values, in `lights` and `materials` (cleared first) to reuse their memory.
-    fn new(
-        scene: &Scene,
-        outputs: Outputs,
-        simd: SimdLevel,
-        mut lights: Vec<EyeLight>,
-        mut materials: Vec<Material>,
-    ) -> Self {
-        let settings = scene.render.clone();
-        let eye_from_world = scene.camera.eye_from_world();
-        let aspect = settings.width as f32 / settings.height as f32;
-        lights.clear();
-        lights.extend(
-            scene
-                .lights
-                .iter()
-                .map(|l| EyeLight::from_world(l, &eye_from_world)),
-        );
-        materials.clear();
-        materials.extend(scene.objects.iter().map(|o| o.material));
-        FrameContext {
-            eye_from_world,
-            clip_from_eye: scene.camera.clip_from_eye(aspect),
-            lights,
-            ambient: scene.ambient,
-            model: LightingModel {
-                specular: settings.specular,
-                viewer: settings.viewer,
-                attenuate_specular: settings.attenuate_specular,
-            },
-            materials,
-            terms: outputs.terms || outputs.light.is_some(),
-            chosen_light: outputs.light,
-            simd,
-            settings,
-        }
-    }
-}
-
-/// Which images a render produces besides the encoded colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Outputs {
-    /// The unclamped linear intensity per pixel, RGB `f32`.
-    pub linear: bool,
-    /// The window depth in [0, 1] per pixel (1 where nothing was drawn).
-    pub depth: bool,
-    /// How many triangles covered each pixel centre, before the depth test (overdraw).
-    pub coverage: bool,
-    /// The interpolated eye-space position per pixel, XYZ `f32` (0 where nothing was drawn).
-    pub position: bool,
-    /// The shading normal per pixel, eye space, XYZ `f32`: the face normal for flat shading,
-    /// the renormalised interpolated normal otherwise (0 where nothing was drawn).
-    pub normal: bool,
-    /// The equation's terms as images: emission, ambient, diffuse and specular, unclamped RGB;
-    /// they add up to `linear` (for Gouraud shading to rounding: the colour interpolates the
-    /// vertices' totals, the images each term). Each is interpolated the way the shading mode
-    /// interpolates.
-    pub terms: bool,
-    /// The diffuse plus specular contribution of light `K` (in scene order) as an image.
-    pub light: Option<usize>,
-}
 
 /// The equation's terms as unclamped RGB `f32` images (see [`Outputs::terms`]).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -243,13 +83,6 @@ pub struct TermImages {
     pub specular: Vec<f32>,
     /// The chosen light's diffuse plus specular, if one was chosen.
     pub light: Option<Vec<f32>>,
-}
-
-impl Outputs {
-    /// Whether nothing but the encoded colour is asked for.
-    pub fn wants_only_color(&self) -> bool {
-        *self == Outputs::default()
-    }
 }
 
 /// Counts of what a frame did.
@@ -301,95 +134,6 @@ impl Frame {
         self.linear
             .as_ref()
             .map(|l| Vec3::new(l[i], l[i + 1], l[i + 2]))
-    }
-}
-
-/// Everything written for one pixel.
-pub(crate) struct PixelOut {
-    pub bytes: [u8; 3],
-    pub linear: Vec3,
-    pub depth: f32,
-    pub coverage: u32,
-    pub position: Vec3,
-    pub normal: Vec3,
-    pub sample: crate::lighting::Sample,
-}
-
-/// Raw pointers into a frame's planes, written by the tiles in parallel.
-pub(crate) struct FrameTarget {
-    width: usize,
-    color: *mut u8,
-    linear: *mut f32,
-    depth: *mut f32,
-    coverage: *mut u32,
-    position: *mut f32,
-    normal: *mut f32,
-    /// Emission, ambient, diffuse, specular, chosen light.
-    terms: [*mut f32; 5],
-}
-
-// Safety: every tile writes a disjoint set of pixels (see `FrameTarget::write`).
-unsafe impl Sync for FrameTarget {}
-unsafe impl Send for FrameTarget {}
-
-impl FrameTarget {
-    /// The colour bytes of pixels `x..x + n` of row `y`.
-    ///
-    /// # Safety
-    /// The pixels must be inside the image, and no other thread may access them while the
-    /// slice lives.
-    #[inline]
-    #[allow(clippy::mut_from_ref)] // The rows come from a raw pointer; disjointness is the contract.
-    pub unsafe fn color_row(&self, y: usize, x: usize, n: usize) -> &mut [u8] {
-        // Safety: guaranteed by the caller.
-        unsafe { std::slice::from_raw_parts_mut(self.color.add(3 * (y * self.width + x)), 3 * n) }
-    }
-
-    /// Writes pixel `(x, y)` to every plane the frame has.
-    ///
-    /// # Safety
-    /// `(x, y)` must be inside the image, and no other thread may write the same pixel.
-    #[inline]
-    pub unsafe fn write(&self, x: usize, y: usize, px: &PixelOut) {
-        let i = y * self.width + x;
-        // Safety: the caller guarantees `i` is in bounds and exclusively ours; null planes
-        // were not requested and are skipped.
-        unsafe {
-            self.color
-                .add(3 * i)
-                .copy_from_nonoverlapping(px.bytes.as_ptr(), 3);
-            for (plane, v) in [
-                (self.linear, px.linear),
-                (self.position, px.position),
-                (self.normal, px.normal),
-            ] {
-                if !plane.is_null() {
-                    plane
-                        .add(3 * i)
-                        .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
-                }
-            }
-            let t = &px.sample.terms;
-            for (plane, v) in self.terms.iter().zip([
-                t.emission,
-                t.ambient,
-                t.diffuse,
-                t.specular,
-                px.sample.light,
-            ]) {
-                if !plane.is_null() {
-                    plane
-                        .add(3 * i)
-                        .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
-                }
-            }
-            if !self.depth.is_null() {
-                *self.depth.add(i) = px.depth;
-            }
-            if !self.coverage.is_null() {
-                *self.coverage.add(i) = px.coverage;
-            }
-        }
     }
 }
 
@@ -627,7 +371,7 @@ fn render_frame(
         std::mem::take(lights),
         std::mem::take(materials),
     );
-    let viewport = setup::Viewport::new(ctx.settings.width, ctx.settings.height);
+    let viewport = viewport::Viewport::new(ctx.settings.width, ctx.settings.height);
     let workers = rayon::current_num_threads() + 1;
     if tiles.len() < workers {
         tiles.resize_with(workers, || Mutex::new(TileScratch::new()));
@@ -751,10 +495,10 @@ fn render_frame(
         let tx = tile as u32 % viewport.tiles_x;
         let ty = tile as u32 / viewport.tiles_x;
         let rect = [
-            (tx * setup::TILE) as i32,
-            (ty * setup::TILE) as i32,
-            ((tx + 1) * setup::TILE).min(viewport.width) as i32 - 1,
-            ((ty + 1) * setup::TILE).min(viewport.height) as i32 - 1,
+            (tx * viewport::TILE) as i32,
+            (ty * viewport::TILE) as i32,
+            ((tx + 1) * viewport::TILE).min(viewport.width) as i32 - 1,
+            ((ty + 1) * viewport::TILE).min(viewport.height) as i32 - 1,
         ];
         // A tile no triangle touches is background: no buffers to clear, nothing to shade.
         if outputs.wants_only_color() && chunks.iter().all(|c| c.bins.tile(tile).is_empty()) {

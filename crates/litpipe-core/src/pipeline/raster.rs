@@ -10,9 +10,23 @@
 //! Names: `e0, e1, e2` are the edge functions at the current pixel, each biased by the
 //! top-left rule; stepping one pixel right adds `a * ONE`.
 
-use super::SimdLevel;
-use super::setup::{Chunk, ONE, SUBPIXEL_BITS, TILE};
+use super::frame::SimdLevel;
+use super::setup::Chunk;
+use super::viewport::{ONE, SUBPIXEL_BITS, TILE};
 use glam::Vec3;
+
+/// Asks the CPU to bring the cache line of `p` towards the caches; nothing on other
+/// architectures. Any address will do: prefetching has no effect on memory and never faults.
+#[inline(always)]
+pub(crate) fn prefetch_line(p: *const u8) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing the program sees and cannot fault.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
 
 /// The visibility buffer's value for "no triangle".
 pub(crate) const NO_TRIANGLE: u32 = u32::MAX;
@@ -124,9 +138,7 @@ fn raster_tile_with<const AVX2: bool>(
                 for attribute in attributes {
                     if !attribute.is_empty() {
                         for c in corners {
-                            super::prefetch_line(
-                                attribute.as_ptr().wrapping_add(c as usize).cast(),
-                            );
+                            prefetch_line(attribute.as_ptr().wrapping_add(c as usize).cast());
                         }
                     }
                 }
@@ -373,8 +385,8 @@ const PREFETCH_AHEAD: usize = 8;
 #[inline(always)]
 fn prefetch<T>(t: &T) {
     let p = (t as *const T).cast::<u8>();
-    super::prefetch_line(p);
-    super::prefetch_line(p.wrapping_add(64));
+    prefetch_line(p);
+    prefetch_line(p.wrapping_add(64));
 }
 
 /// Rows at most this wide test each pixel; wider ones solve for their covered span.
@@ -407,6 +419,9 @@ fn covered_span(q: [i32; 3], a: [i32; 3], n: usize) -> std::ops::Range<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pipeline::setup::{TriSetup, setup_triangle};
+    use crate::pipeline::viewport::{ScreenVertex, Viewport};
+    use crate::scene::Cull;
     use proptest::prelude::*;
 
     proptest! {
@@ -428,6 +443,140 @@ mod tests {
                 let inside = (0..3).all(|i| q[i] as i64 + a[i] as i64 * k32 as i64 >= 0);
                 prop_assert_eq!(span.contains(&k), inside, "k = {}", k);
             }
+        }
+    }
+
+    /// Puts every triangle of `chunk` in the bins of all four tiles of a 2 x 2-tile viewport:
+    /// the rasterizer clips each to the tile.
+    fn bin_to_four_tiles(chunk: &mut Chunk) {
+        let n = chunk.tris.len() as u32;
+        chunk.bins.offsets = (0..=4).map(|t| t * n).collect();
+        chunk.bins.items = (0..4).flat_map(|_| 0..n as u16).collect();
+    }
+
+    /// The four tiles of `chunk` rasterized at `level`: per tile, its depths as bits (equal
+    /// values of different bits would not do), ids and coverage counts.
+    fn raster_four_tiles(chunk: &Chunk, level: SimdLevel) -> Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> {
+        (0..4)
+            .map(|tile| {
+                let (x, y) = (
+                    (tile % 2) as i32 * TILE as i32,
+                    (tile / 2) as i32 * TILE as i32,
+                );
+                let rect = [x, y, x + TILE as i32 - 1, y + TILE as i32 - 1];
+                let mut buf = TileBuffers::new();
+                raster_tile(
+                    level,
+                    std::slice::from_ref(chunk),
+                    (tile, rect),
+                    &mut buf,
+                    true,
+                    [&[], &[]],
+                );
+                let depth = buf.depth.iter().map(|d| d.to_bits()).collect();
+                (depth, buf.id, buf.coverage)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn small_triangles_rasterize_as_the_general_path_does() {
+        // Four tiles, so that tile edges cut some triangles' boxes.
+        let viewport = Viewport::new(2 * TILE, 2 * TILE);
+        let mut rng = crate::test_rng::Rng(99);
+        let mut random = move |n: i32| rng.below(n as u64) as i32;
+        // Overlapping triangles a few pixels across or less, with random depths, around the
+        // middle where the four tiles meet and hanging over the viewport's edges.
+        let mut small = Chunk::default();
+        while small.tris.len() < 6000 {
+            let spread = if small.tris.len() % 2 == 0 {
+                8
+            } else {
+                2 * TILE as i32 + 8
+            };
+            let centre = |r: i32| {
+                if spread == 8 {
+                    TILE as i32 * 256 + r
+                } else {
+                    r
+                }
+            };
+            let (cx, cy) = (
+                centre(random(spread * 256) - 4 * 256),
+                centre(random(spread * 256) - 4 * 256),
+            );
+            let mut v = |_: ()| ScreenVertex {
+                xy: [cx + random(900) - 450, cy + random(900) - 450],
+                z: random(1000) as f32 / 1000.0,
+                inv_w: 1.0,
+            };
+            let [a, b, c] = [v(()), v(()), v(())];
+            if let Some(t) = setup_triangle([&a, &b, &c], &viewport, false, Cull::None, (0, [0; 3]))
+            {
+                small.tris.push(t);
+            }
+        }
+        let is_small = |t: &&TriSetup| t.small != 0;
+        assert!(small.tris.iter().filter(is_small).count() > 2000);
+        // Small triangles whose box a tile edge cuts.
+        let cut = |t: &&TriSetup| {
+            let [x0, y0, x1, y1] = t.bbox();
+            let edge = TILE as i32;
+            (x0 < edge && x1 >= edge) || (y0 < edge && y1 >= edge)
+        };
+        assert!(small.tris.iter().filter(is_small).filter(cut).count() > 200);
+        let mut general = Chunk::default();
+        general.tris = small.tris.iter().map(TriSetup::without_small).collect();
+        for chunk in [&mut small, &mut general] {
+            bin_to_four_tiles(chunk);
+        }
+        let raster = |chunk: &Chunk| raster_four_tiles(chunk, SimdLevel::Scalar);
+        let (a, b) = (raster(&small), raster(&general));
+        assert!(a == b, "the small path differs from the general one");
+        let overlaps: usize = a
+            .iter()
+            .map(|t| t.2.iter().filter(|&&c| c > 1).count())
+            .sum();
+        assert!(overlaps > 500, "{overlaps} pixels covered more than once");
+    }
+
+    #[test]
+    fn every_simd_level_rasterizes_as_the_scalar_one() {
+        // Overlapping triangles from sub-pixel to wider than a tile, so that every kind of row
+        // (narrow rows tested per pixel, wide rows' spans) and tile edge is met, with depths
+        // from a few values so that ties are common (the earlier triangle keeps the pixel).
+        let viewport = Viewport::new(2 * TILE, 2 * TILE);
+        let mut rng = crate::test_rng::Rng(2026);
+        let mut random = move |n: i32| rng.below(n as u64) as i32;
+        let mut chunk = Chunk::default();
+        while chunk.tris.len() < 3000 {
+            let size = [300, 2000, 4000, 9000, 40000][chunk.tris.len() % 5];
+            let span = 2 * TILE as i32 * 256;
+            let (cx, cy) = (random(span + 4096) - 2048, random(span + 4096) - 2048);
+            let mut v = |_: ()| ScreenVertex {
+                xy: [cx + random(size) - size / 2, cy + random(size) - size / 2],
+                z: random(8) as f32 / 8.0,
+                inv_w: 1.0,
+            };
+            let [a, b, c] = [v(()), v(()), v(())];
+            if let Some(t) = setup_triangle([&a, &b, &c], &viewport, false, Cull::None, (0, [0; 3]))
+            {
+                chunk.tris.push(t);
+            }
+        }
+        bin_to_four_tiles(&mut chunk);
+        let raster = |level: SimdLevel| raster_four_tiles(&chunk, level);
+        let scalar = raster(SimdLevel::Scalar);
+        let covered: usize = scalar
+            .iter()
+            .map(|t| t.1.iter().filter(|&&id| id != u32::MAX).count())
+            .sum();
+        assert!(covered > 15000, "{covered} pixels covered");
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+            assert!(
+                raster(level) == scalar,
+                "{level:?} differs from the scalar rasterizer"
+            );
         }
     }
 }

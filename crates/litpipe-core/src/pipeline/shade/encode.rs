@@ -3,10 +3,10 @@
 
 use super::ShadeInputs;
 use crate::lanes::{V3, Wide};
+use crate::pipeline::frame::{FrameContext, FrameTarget};
 use crate::pipeline::output;
 use crate::pipeline::raster::Rect;
-use crate::pipeline::setup::TILE;
-use crate::pipeline::{FrameContext, FrameTarget};
+use crate::pipeline::viewport::TILE;
 use glam::Vec3;
 
 /// The background colour's bytes, packed as `r | g << 8 | b << 16`.

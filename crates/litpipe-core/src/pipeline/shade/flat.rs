@@ -3,10 +3,10 @@
 
 use super::ShadeInputs;
 use super::runs::run_length;
-use crate::pipeline::FrameTarget;
+use crate::pipeline::frame::FrameTarget;
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect};
-use crate::pipeline::setup::TILE;
+use crate::pipeline::viewport::TILE;
 
 /// Writes a flat-shaded tile: every run of pixels won by one triangle (or none) is one colour,
 /// the triangle's encoded once (or the background's).

@@ -8,7 +8,7 @@ use super::planes::{LanePlanes, Planes};
 use super::runs::CACHE;
 use crate::lanes::{V3, Wide};
 use crate::pipeline::raster::NO_TRIANGLE;
-use crate::pipeline::setup::TILE;
+use crate::pipeline::viewport::TILE;
 use glam::Vec4;
 
 /// The widest group [`light_groups`] and [`gouraud_pass`] take.

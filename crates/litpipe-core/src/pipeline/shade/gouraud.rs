@@ -9,10 +9,11 @@ use super::runs::{DIRECT_RUN, Runs, cache_pays, cached, dense, lane_numbers, run
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::Avx2x16;
 use crate::lanes::{Lanes, Real, V3, Wide};
+use crate::pipeline::frame::{FrameTarget, SimdLevel};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
-use crate::pipeline::setup::{Chunk, TILE, TriSetup};
-use crate::pipeline::{FrameTarget, SimdLevel};
+use crate::pipeline::setup::{Chunk, TriSetup};
+use crate::pipeline::viewport::TILE;
 use crate::scene::Interpolation;
 use glam::{Vec3, Vec4};
 

@@ -39,11 +39,12 @@ use phong::TriGeometry;
 use planes::{Corners, WeightPlanes};
 
 use crate::lighting::{Sample, illuminate, illuminate_sample};
+use crate::pipeline::frame::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
-use crate::pipeline::setup::{Chunk, TILE, TriSetup};
+use crate::pipeline::setup::{Chunk, TriSetup};
 use crate::pipeline::vertex::{Triangles, VertexStream};
-use crate::pipeline::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
+use crate::pipeline::viewport::TILE;
 use crate::scene::Shading;
 use glam::Vec3;
 

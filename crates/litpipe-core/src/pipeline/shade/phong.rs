@@ -12,10 +12,11 @@ use crate::lanes::{Avx2x8, Avx2x16};
 use crate::lanes::{Lanes, V3, Wide};
 use crate::lighting::illuminate_lanes;
 use crate::pipeline::batch::{self, material_gather, material_splat};
+use crate::pipeline::frame::{FrameContext, FrameTarget, SimdLevel};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
-use crate::pipeline::setup::{Chunk, TILE, TriSetup};
-use crate::pipeline::{FrameContext, FrameTarget, SimdLevel};
+use crate::pipeline::setup::{Chunk, TriSetup};
+use crate::pipeline::viewport::TILE;
 use crate::scene::{Interpolation, Shading};
 use glam::Vec3;
 

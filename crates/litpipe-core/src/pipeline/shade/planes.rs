@@ -4,6 +4,7 @@
 
 use crate::lanes::{Real, V3};
 use crate::pipeline::setup::{self, Chunk, TriSetup};
+use crate::pipeline::viewport;
 use crate::scene::Interpolation;
 use glam::{Vec3, Vec4};
 
@@ -80,7 +81,7 @@ impl WeightPlanes {
         // A pixel's step, `(256 d) scale`, as `d (256 scale)`: both products are exact
         // scalings by 2^8 of `d scale`, so the two round alike, and the six steps go as one
         // multiplication per lane.
-        let pixel_scale = scale * setup::ONE as f64;
+        let pixel_scale = scale * viewport::ONE as f64;
         let [e0, e1, e2] = &tri.edges;
         let steps = [e0.a, e1.a, e2.a, e0.b, e1.b, e2.b, 0, 0];
         let [ax, bx, cx, ay, by, cy, ..] = steps.map(|d| (d as f64 * pixel_scale) as f32);
@@ -333,14 +334,14 @@ impl WeightPlanes {
 
 #[cfg(test)]
 mod tests {
-    use crate::pipeline::setup;
+    use crate::pipeline::viewport;
 
     #[test]
     fn a_pixel_step_scales_alike_before_or_after_the_product() {
         // `WeightPlanes::new` takes `(256 d) s` as `d (256 s)`: exact scalings by 2^8 of the
         // same product, for every edge step inside the guard band and every area.
         let mut rng = crate::test_rng::Rng(11);
-        let one = setup::ONE as f64;
+        let one = viewport::ONE as f64;
         for _ in 0..100_000 {
             let d = rng.below(1 << 25) as i32 - (1 << 24);
             let bits = rng.below(48);

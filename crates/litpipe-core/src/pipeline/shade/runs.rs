@@ -2,7 +2,7 @@
 //! run: which runs go many pixels at a time, and whether a cache of triangles' planes pays.
 
 use crate::pipeline::raster::{NO_TRIANGLE, Rect};
-use crate::pipeline::setup::TILE;
+use crate::pipeline::viewport::TILE;
 
 /// The runs of pixels that one triangle won (or none: `id = NO_TRIANGLE`) in a tile, row by
 /// row, left to right, as `(id, place, x, y, run)`: `place` is the run's first pixel in the
