@@ -9,6 +9,12 @@
 //!
 //! Data between stages lives in flat arrays owned by the [`Renderer`] and reused from frame to
 //! frame; the per-pixel loops do no allocation and no dynamic dispatch.
+//!
+//! Modules, each using only those before it: `frame` (what every stage reads or writes for a
+//! frame), `viewport` (outcodes, the viewport and the fixed-point grid), `batch` (the equation
+//! over arrays of points), then the stages `vertex`, `clip`, `setup`, `raster`, `shade` and
+//! [`output`] (the encoding, which uses no other module and which shade calls per pixel).
+//! This module runs them.
 
 /// Defines a pair of functions compiled for the AVX2 and the AVX-512 level, each a call to an
 /// `#[inline(always)]` generic function that the target features then apply to:

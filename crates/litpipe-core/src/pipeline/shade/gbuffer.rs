@@ -11,28 +11,19 @@ use crate::pipeline::raster::NO_TRIANGLE;
 use crate::pipeline::viewport::TILE;
 use glam::Vec4;
 
-/// The widest group [`light_groups`] and [`gouraud_pass`] take.
-///
-/// [`light_groups`]: super::phong::light_groups
-/// [`gouraud_pass`]: super::gouraud::gouraud_pass
+/// The widest group `phong::light_groups` and `gouraud::gouraud_pass` take.
 pub(super) const GROUP: usize = 16;
 // `light_groups` masks places in the tile with `TILE * TILE - 1`.
 const _: () = assert!((TILE * TILE).is_power_of_two());
 
-/// Pixels the staging area of [`geometry_pass`] and [`gouraud_pass`] holds; a multiple of
-/// [`GROUP`].
-///
-/// [`geometry_pass`]: super::phong::geometry_pass
-/// [`gouraud_pass`]: super::gouraud::gouraud_pass
+/// Pixels the staging area of `phong::geometry_pass` and `gouraud::gouraud_pass` holds; a
+/// multiple of [`GROUP`].
 pub(super) const STAGE: usize = 64;
 
 /// Short runs' pixels, one lane each: for Phong with their triangles' attribute planes
-/// ([`Stage::push`], the fields that [`Field`] lays out, read by [`flush_stage`]); for Gouraud
-/// with their colours' numerators and denominator in fields 0 to 3 ([`Stage::push_numerators`],
-/// read by [`flush_colors`]).
-///
-/// [`flush_stage`]: super::phong::flush_stage
-/// [`flush_colors`]: super::gouraud::flush_colors
+/// ([`Stage::push`], the fields that [`Field`] lays out, read by `phong::flush_stage`); for
+/// Gouraud with their colours' numerators and denominator in fields 0 to 3
+/// ([`Stage::push_numerators`], read by `gouraud::flush_colors`).
 pub(super) struct Stage {
     pub(super) fields: Box<StageFields>,
     pub(super) pixel: [u16; STAGE],
@@ -161,11 +152,8 @@ impl StageFields {
     }
 }
 
-/// A tile's visible pixels as a structure of arrays, for Phong's [`shade_tile_lanes`], and the
-/// caches, stage and bytes Gouraud's [`shade_tile_lanes`](super::gouraud::shade_tile_lanes)
-/// also uses.
-///
-/// [`shade_tile_lanes`]: super::phong::shade_tile_lanes
+/// A tile's visible pixels as a structure of arrays, for Phong's `shade_tile_lanes`, and the
+/// caches, stage and bytes Gouraud's `shade_tile_lanes` also uses.
 pub(crate) struct GBuffer {
     /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
     pub(super) cache: Vec<(u32, (TriGeometry, u32))>,

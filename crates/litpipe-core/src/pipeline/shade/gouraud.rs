@@ -18,10 +18,8 @@ use crate::scene::Interpolation;
 use glam::{Vec3, Vec4};
 
 /// Gouraud: the unclamped vertex colours of a set-up triangle as attribute planes, for the
-/// colour-only path: [`Planes`] of red, green and blue with the denominator's plane in the
+/// colour-only path: `planes::Planes` of red, green and blue with the denominator's plane in the
 /// fourth lane of each `Vec4`, so that a pixel's numerators and denominator are one register.
-///
-/// [`Planes`]: super::planes::Planes
 #[derive(Clone, Copy)]
 pub(super) struct TriColors {
     origin: [i32; 2],
@@ -193,12 +191,10 @@ simd_fns! {
     }
 }
 
-/// Pass 1 of [`shade_tile_lanes`], organised like Phong's [`geometry_pass`]: runs of at least
+/// Pass 1 of [`shade_tile_lanes`], organised like Phong's `phong::geometry_pass`: runs of at least
 /// [`DIRECT_RUN`] pixels of one triangle go `N` at a time with its constants in every lane,
 /// written straight to their places (a group may write up to `N - 1` entries past its run,
 /// which later pixels overwrite); shorter runs wait in the stage.
-///
-/// [`geometry_pass`]: super::phong::geometry_pass
 #[inline(always)]
 fn gouraud_pass<W: Wide<N>, const N: usize>(
     inputs: &ShadeInputs,

@@ -96,8 +96,8 @@ pub(super) fn cached<T>(cache: &mut [(u32, T)], id: u32, make: impl FnOnce() -> 
 /// Runs at the start of a tile that [`cache_pays`] looks at.
 const CACHE_SAMPLE: usize = 128;
 
-/// Whether the triangle cache of [`gouraud_pass`] and [`geometry_pass`] pays in this tile: a
-/// triangle's pixels lie on several rows, with other triangles' in between, and a
+/// Whether the triangle cache of `gouraud::gouraud_pass` and `phong::geometry_pass` pays in
+/// this tile: a triangle's pixels lie on several rows, with other triangles' in between, and a
 /// direct-mapped cache by id keeps its constants for its next row. Where most triangles
 /// cover a pixel or two of one row it rarely holds the one asked for (13% of the runs on the
 /// 1M bunny, against 34% on the regular 1M sphere and 75% at 100k), and filling it costs more
@@ -108,9 +108,6 @@ const CACHE_SAMPLE: usize = 128;
 /// elsewhere if at least a quarter of the tile's first [`CACHE_SAMPLE`] runs would have found
 /// their triangle (a second walk over those runs, which cost the 1k sphere 15% when every
 /// tile took it). The values are the same either way.
-///
-/// [`gouraud_pass`]: super::gouraud::gouraud_pass
-/// [`geometry_pass`]: super::phong::geometry_pass
 #[inline(always)]
 pub(super) fn cache_pays(rect: Rect, ids: &[u32], dense: bool) -> bool {
     if !dense {
@@ -137,10 +134,7 @@ pub(super) fn dense(rect: Rect, binned: usize) -> bool {
     4 * binned > pixels
 }
 
-/// Entries of the triangle caches of Phong's [`geometry_pass`] and Gouraud's [`gouraud_pass`].
-///
-/// [`gouraud_pass`]: super::gouraud::gouraud_pass
-/// [`geometry_pass`]: super::phong::geometry_pass
+/// Entries of the triangle caches of `phong::geometry_pass` and `gouraud::gouraud_pass`.
 pub(super) const CACHE: usize = 64;
 
 /// Runs of at least this many pixels of one triangle are interpolated `N` at a time with the
