@@ -45,7 +45,7 @@ def make_files(folder):
     import trimesh
 
     os.makedirs(folder, exist_ok=True)
-    sphere = trimesh.creation.uv_sphere(radius=1.0, count=[500, 1000])
+    sphere = trimesh.creation.uv_sphere(radius=1.0, count=[500, 500])
     colors = ((sphere.vertices * 0.5 + 0.5) * 255).astype(np.uint8)
     sphere.visual.vertex_colors = np.hstack([colors, np.full((len(colors), 1), 255, np.uint8)])
     paths = {}
