@@ -2,6 +2,7 @@
 # Fuzzing campaigns with cargo-afl (AFL++ on the stable toolchain): one reader at a time.
 #
 #   scripts/fuzz.sh [TARGETS|all] [SECONDS]    # default: all targets, 600 s each
+#   EXECS=N scripts/fuzz.sh [TARGETS|all]       # each target until about N executions
 #
 # TARGETS is one of obj ply stl gltf glb scene, or several with commas (`stl,ply`), run one
 # after the other (see fuzz/src/harness.rs for the input layouts). BUILD=0 skips the build.
@@ -93,10 +94,14 @@ for t in "$@"; do
     fi
     dict=()
     [ -f fuzz/dict/"$t".dict ] && dict=(-x fuzz/dict/"$t".dict)
-    echo "fuzz.sh: $t for ${seconds}s (log: $dir/afl.log)"
+    # A campaign ends after SECONDS, or with EXECS after about that many executions (afl's -E),
+    # whatever its share of a busy machine.
+    limit=(-V "$seconds")
+    [ -n "${EXECS:-}" ] && limit=(-E "$EXECS")
+    echo "fuzz.sh: $t for ${limit[*]} (log: $dir/afl.log)"
     AFL_NO_UI=1 AFL_SKIP_CPUFREQ=1 AFL_NO_AFFINITY=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 \
         AFL_SKIP_CRASHES=1 \
-        nice -n 19 cargo afl fuzz -i "$input" -o "$dir" -m "$mem" -t "$timeout" -V "$seconds" \
+        nice -n 19 cargo afl fuzz -i "$input" -o "$dir" -m "$mem" -t "$timeout" "${limit[@]}" \
         "${dict[@]}" -- fuzz/target/release/"$t" >"$dir/afl.log" 2>&1 || {
         echo "fuzz.sh: afl-fuzz failed on $t; the end of $dir/afl.log:" >&2
         tail -n 20 "$dir/afl.log" >&2

@@ -28,11 +28,11 @@ use std::time::{Duration, Instant};
 /// machine (a scene builds its primitives' meshes, so it takes the longest per input).
 fn default_iterations(target: Target) -> usize {
     match target {
-        Target::Obj => 150_000,
+        Target::Obj => 200_000,
         Target::Ply => 100_000,
-        Target::Stl => 300_000,
-        Target::Gltf => 60_000,
-        Target::Glb => 100_000,
+        Target::Stl => 1_000_000,
+        Target::Gltf => 120_000,
+        Target::Glb => 120_000,
         Target::Scene => 6_000,
     }
 }
