@@ -33,12 +33,24 @@ job on every core (the host probe) and repeats a measurement whose probe ran mor
 too. A burst that starts and ends between the probes shows inside the measurement instead: one
 whose median frame is more than --max-spread times its fastest is repeated as well.
 
+With --samples N (2, 4, 8 or 16; llvmpipe 22.3 has 4 only) both renderers multisample: the GL
+side draws into a framebuffer of N-sample colour and depth renderbuffers and resolves it into a
+single-sample one with glBlitFramebuffer (moderngl's copy_framebuffer) inside the timed frame,
+as an application reading pixels back must; litpipe runs with `--samples N`. The 1-thread
+column then gives way to litpipe's single-sample frame at 2 threads, and the table reports
+litpipe's N-sample frame over its single-sample one against the goals for that. llvmpipe's
+sample positions are Direct3D's mirrored in y, so edge pixels differ between the two images by
+design; the agreement is still reported.
+
 It prints a markdown table and writes it, with the machine and the raw numbers, to
-target/bench-report.md and target/bench-report.json. Images go to target/bench-cases/.
+target/bench-report.md and target/bench-report.json, and draws the ratios against their goals
+as a chart (target/bench-ratios.png, or --chart; it needs matplotlib, which setup.sh installs).
+Images go to target/bench-cases/.
 
     bash bench/llvmpipe/setup.sh
     target/bench-venv/bin/python bench/llvmpipe/compare.py            # the full run
     target/bench-venv/bin/python bench/llvmpipe/compare.py --quick    # a smoke test
+    target/bench-venv/bin/python bench/llvmpipe/compare.py --samples 4  # multisampled
 """
 
 from __future__ import annotations
@@ -185,17 +197,23 @@ class Case:
     big: bool  # skipped by --quick
     goal_ratio: float  # llvmpipe ms / litpipe 2T ms that litpipe aims for
     goal_speedup: float | None  # litpipe 1T ms / 2T ms aimed for, where there is one
+    goal_ratio_ms: float = 0.0  # with --samples > 1: llvmpipe ms / litpipe 2T ms aimed for
+    goal_cost_ms: float | None = None  # with --samples > 1: litpipe's N-sample / 1-sample ms
 
 
 def cases() -> list[Case]:
     bench = ROOT / "scenes" / "bench"
     bunny = CASES_DIR / "bunny-1m.toml"
     return [
-        Case("sphere-1m", bench / "sphere-1m.toml", ["flat", "gouraud", "phong"], True, 4.0, 1.8),
-        Case("bunny-1m", bunny, ["flat", "gouraud", "phong"], True, 4.0, 1.8),
-        Case("sphere-100k", bench / "sphere-100k.toml", ["phong"], False, 3.0, None),
-        Case("sphere-10k", bench / "sphere-10k.toml", ["phong"], False, 3.0, None),
-        Case("sphere-1k", bench / "sphere-1k.toml", ["phong", "flat"], False, 2.0, None),
+        # The multisampled goals (issue 18): at 4x, 6x llvmpipe's speed on the 1M scenes and
+        # 4x on the 1k-100k Phong scenes; litpipe's 4x frame at most 1.3x its 1x frame on the
+        # 1M scenes and 1.7x on the 1k sphere.
+        Case("sphere-1m", bench / "sphere-1m.toml", ["flat", "gouraud", "phong"], True, 4.0, 1.8,
+             6.0, 1.3),
+        Case("bunny-1m", bunny, ["flat", "gouraud", "phong"], True, 4.0, 1.8, 6.0, 1.3),
+        Case("sphere-100k", bench / "sphere-100k.toml", ["phong"], False, 3.0, None, 4.0),
+        Case("sphere-10k", bench / "sphere-10k.toml", ["phong"], False, 3.0, None, 4.0),
+        Case("sphere-1k", bench / "sphere-1k.toml", ["phong", "flat"], False, 2.0, None, 4.0, 1.7),
     ]
 
 
@@ -651,19 +669,31 @@ class GL:
         if "llvmpipe" not in self.renderer:
             raise SystemExit(f"GL_RENDERER is {self.renderer!r}, not llvmpipe")
         self.fbo = None
+        self.resolved = None
         self.size = None
 
-    def framebuffer(self, w: int, h: int):
-        if self.size != (w, h):
-            if self.fbo is not None:
-                self.fbo.release()
-            colour = self.ctx.renderbuffer((w, h), components=4, dtype="f1")
-            depth = self.ctx.depth_renderbuffer((w, h))
+    def framebuffer(self, w: int, h: int, samples: int):
+        """The framebuffer drawn into, and the single-sample one it is resolved into (the
+        same one at 1 sample)."""
+        if self.size != (w, h, samples):
+            for f in (self.fbo, self.resolved):
+                if f is not None:
+                    f.release()
+            ms = samples if samples > 1 else 0
+            colour = self.ctx.renderbuffer((w, h), components=4, dtype="f1", samples=ms)
+            depth = self.ctx.depth_renderbuffer((w, h), samples=ms)
             self.fbo = self.ctx.framebuffer(color_attachments=[colour], depth_attachment=depth)
-            self.size = (w, h)
-        return self.fbo
+            self.resolved = self.fbo
+            if samples > 1:
+                got = self.ctx.info.get("GL_MAX_SAMPLES", samples)
+                if got < samples:
+                    raise SystemExit(f"llvmpipe offers at most {got} samples, not {samples}")
+                single = self.ctx.renderbuffer((w, h), components=4, dtype="f1")
+                self.resolved = self.ctx.framebuffer(color_attachments=[single])
+            self.size = (w, h, samples)
+        return self.fbo, self.resolved
 
-    def run(self, scene: SceneDesc, mesh, mode: str, frames: int, warmup: int):
+    def run(self, scene: SceneDesc, mesh, mode: str, frames: int, warmup: int, samples: int = 1):
         """Returns (median ms, min ms, image as HxWx3 uint8 with row 0 at the top)."""
         ctx, mgl = self.ctx, self.mgl
         positions, triangles, normals = mesh
@@ -721,7 +751,7 @@ class GL:
                 prog, [(vbo, "3f 3f", "in_pos", "in_normal")], index_buffer=ibo, index_element_size=4
             )
 
-        fbo = self.framebuffer(scene.width, scene.height)
+        fbo, resolved = self.framebuffer(scene.width, scene.height, samples)
         ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
@@ -733,11 +763,13 @@ class GL:
             fbo.use()
             fbo.clear(bg[0], bg[1], bg[2], 1.0, depth=1.0)
             vao.render(mgl.TRIANGLES)
+            if resolved is not fbo:
+                ctx.copy_framebuffer(resolved, fbo)  # glBlitFramebuffer: the resolve
             ctx.finish()
             t1 = time.perf_counter()
             if i >= warmup:
                 times.append((t1 - t0) * 1e3)
-        raw = fbo.read(components=3, alignment=1)
+        raw = resolved.read(components=3, alignment=1)
         image = np.frombuffer(raw, np.uint8).reshape(scene.height, scene.width, 3)[::-1].copy()
         vao.release()
         prog.release()
@@ -764,18 +796,25 @@ def find_litpipe(args) -> Path:
     return exe
 
 
-def litpipe_bench(exe: Path, scene: Path, mode: str, threads: int, frames: int, warmup: int):
+def samples_flag(samples: int) -> list[str]:
+    # At 1 sample no flag, so that the script also runs binaries from before multisampling.
+    return ["--samples", str(samples)] if samples > 1 else []
+
+
+def litpipe_bench(exe: Path, scene: Path, mode: str, threads: int, frames: int, warmup: int,
+                  samples: int = 1):
     out = subprocess.run(
         [str(exe), "bench", str(scene), "--threads", str(threads), "--frames", str(frames),
-         "--warmup", str(warmup), "--shading", mode],
+         "--warmup", str(warmup), "--shading", mode] + samples_flag(samples),
         check=True, capture_output=True, text=True,
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
-def litpipe_render(exe: Path, scene: Path, mode: str, out: Path) -> np.ndarray:
+def litpipe_render(exe: Path, scene: Path, mode: str, out: Path, samples: int = 1) -> np.ndarray:
     subprocess.run(
-        [str(exe), "render", str(scene), "-o", str(out), "--shading", mode, "--threads", "2"],
+        [str(exe), "render", str(scene), "-o", str(out), "--shading", mode, "--threads", "2"]
+        + samples_flag(samples),
         check=True, capture_output=True, text=True,
     )
     return np.asarray(Image.open(out).convert("RGB"))
@@ -896,25 +935,90 @@ def fmt_ms(x: float) -> str:
     return f"{x:.2f}" if x < 10 else f"{x:.1f}"
 
 
-def table(rows: list[dict]) -> str:
-    head = (
-        "| case | mode | triangles | llvmpipe ms | litpipe 2T ms | llvmpipe / litpipe | "
-        "goal | litpipe 1T ms | 2T speedup | goal | image agreement |\n"
-        "|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|\n"
-    )
+def table(rows: list[dict], samples: int = 1) -> str:
+    ok = lambda v, g: f"≥{g:g}× {'✓' if v >= g else '✗'}"
+    at_most = lambda v, g: f"≤{g:g}× {'✓' if v <= g else '✗'}"
+    if samples > 1:
+        head = (
+            f"| case | mode | triangles | llvmpipe {samples}x ms | litpipe {samples}x 2T ms | "
+            f"llvmpipe / litpipe | goal | litpipe 1x 2T ms | litpipe {samples}x / 1x | goal | "
+            "image agreement |\n"
+            "|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|\n"
+        )
+    else:
+        head = (
+            "| case | mode | triangles | llvmpipe ms | litpipe 2T ms | llvmpipe / litpipe | "
+            "goal | litpipe 1T ms | 2T speedup | goal | image agreement |\n"
+            "|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|\n"
+        )
     lines = []
     for r in rows:
         ratio = r["gl_ms"] / r["lp2_ms"]
-        speedup = r["lp1_ms"] / r["lp2_ms"]
-        ok = lambda v, g: f"≥{g:g}× {'✓' if v >= g else '✗'}"
+        if samples > 1:
+            cost = r["lp2_ms"] / r["lp1x_ms"]
+            tail = (f"{fmt_ms(r['lp1x_ms'])} | {cost:.2f}× | "
+                    f"{at_most(cost, r['goal_cost']) if r['goal_cost'] else '–'}")
+        else:
+            speedup = r["lp1_ms"] / r["lp2_ms"]
+            tail = (f"{fmt_ms(r['lp1_ms'])} | {speedup:.2f}× | "
+                    f"{ok(speedup, r['goal_speedup']) if r['goal_speedup'] else '–'}")
         lines.append(
             f"| {r['case']} | {r['mode']} | {r['triangles']:,} | {fmt_ms(r['gl_ms'])} | "
             f"{fmt_ms(r['lp2_ms'])} | {ratio:.2f}× | {ok(ratio, r['goal_ratio'])} | "
-            f"{fmt_ms(r['lp1_ms'])} | {speedup:.2f}× | "
-            f"{ok(speedup, r['goal_speedup']) if r['goal_speedup'] else '–'} | "
-            f"{100 * r['image']['agree']:.2f}% |"
+            f"{tail} | {100 * r['image']['agree']:.2f}% |"
         )
     return head + "\n".join(lines) + "\n"
+
+
+def chart(rows: list[dict], samples: int, label: str, path: Path) -> bool:
+    """Draws llvmpipe's time over litpipe's per case against its goal (and, multisampled,
+    litpipe's own N-sample cost over its single-sample frame); False without matplotlib."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("no matplotlib: no chart (bash bench/llvmpipe/setup.sh installs it)", file=sys.stderr)
+        return False
+    names = [f"{r['case']}\n{r['mode']}" for r in rows]
+    ratios = [r["gl_ms"] / r["lp2_ms"] for r in rows]
+    goals = [r["goal_ratio"] for r in rows]
+    panels = 2 if samples > 1 else 1
+    fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 4.2), squeeze=False)
+    x = np.arange(len(rows))
+    ax = axes[0][0]
+    colours = ["#3a7d44" if v >= g else "#c0392b" for v, g in zip(ratios, goals)]
+    ax.bar(x, ratios, color=colours, width=0.6, label="llvmpipe ms / litpipe ms (2 threads)")
+    ax.scatter(x, goals, marker="_", s=600, color="black", zorder=3, label="goal (at least)")
+    for xi, v in zip(x, ratios):
+        ax.text(xi, v, f"{v:.1f}×", ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(x, names, fontsize=7)
+    ax.set_ylim(0, 1.3 * max(ratios + goals))
+    ax.set_ylabel("times faster than llvmpipe")
+    ax.set_title(f"{samples} sample{'s' if samples > 1 else ''} per pixel, 1920×1080")
+    ax.legend(fontsize=7, loc="upper left")
+    if samples > 1:
+        ax = axes[0][1]
+        costs = [r["lp2_ms"] / r["lp1x_ms"] for r in rows]
+        limits = [r["goal_cost"] for r in rows]
+        colours = ["#3a7d44" if g is None or v <= g else "#c0392b" for v, g in zip(costs, limits)]
+        ax.bar(x, costs, color=colours, width=0.6, label=f"litpipe {samples}x ms / 1x ms")
+        gx = [xi for xi, g in zip(x, limits) if g]
+        ax.scatter(gx, [g for g in limits if g], marker="_", s=600, color="black", zorder=3,
+                   label="goal (at most)")
+        for xi, v in zip(x, costs):
+            ax.text(xi, v, f"{v:.2f}×", ha="center", va="bottom", fontsize=8)
+        ax.set_xticks(x, names, fontsize=7)
+        ax.set_ylim(0, 1.3 * max(costs + [g for g in limits if g]))
+        ax.set_ylabel(f"litpipe's {samples}x frame over its 1x frame")
+        ax.set_title("the cost of multisampling")
+        ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"litpipe {label} against Mesa llvmpipe", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
 
 
 def main() -> int:
@@ -949,8 +1053,14 @@ def main() -> int:
     ap.add_argument("--wait-budget", type=float,
                     help="at most this many seconds in all go into waiting and repeating "
                     "(default 1200; 60 with --quick)")
+    ap.add_argument("--samples", type=int, default=1, choices=[1, 2, 4, 8, 16],
+                    help="samples per pixel for both renderers (default 1; see above)")
     ap.add_argument("--report", default=str(TARGET / "bench-report.md"))
+    ap.add_argument("--chart", default=str(TARGET / "bench-ratios.png"),
+                    help="the chart of the ratios against their goals (default "
+                    "target/bench-ratios.png)")
     args = ap.parse_args()
+    samples = args.samples
     frames = args.frames or (5 if args.quick else 30)
     warmup = args.warmup if args.warmup is not None else (1 if args.quick else 5)
     if args.wait_budget is None:
@@ -978,7 +1088,7 @@ def main() -> int:
         normals = average_normals(positions, triangles)
         mesh = (positions, triangles, normals)
         for mode in case.modes:
-            tag = f"{case.name}-{mode}"
+            tag = f"{case.name}-{mode}" + (f"-{samples}x" if samples > 1 else "")
             # Each round measures the three in turn; each keeps its lowest median, so that a
             # burst of load from outside the machine (which `Others` cannot see) spoils at
             # most the round it falls in, for whichever renderer ran then.
@@ -989,22 +1099,27 @@ def main() -> int:
                 gl_spread = lambda r: r[0] / r[1]
                 lp_spread = lambda r: r["ms_median"] / r["ms_min"]
                 gl_runs.append(measured(
-                    lambda: gl.run(scene, mesh, mode, frames, warmup), args, f"{tag} llvmpipe",
-                    gl_spread))
+                    lambda: gl.run(scene, mesh, mode, frames, warmup, samples), args,
+                    f"{tag} llvmpipe", gl_spread))
                 print(f"{tag}: litpipe ...{of}", file=sys.stderr, flush=True)
                 lp2_runs.append(measured(
-                    lambda: litpipe_bench(exe, scene_path, mode, 2, frames, warmup), args,
-                    f"{tag} 2T", lp_spread))
+                    lambda: litpipe_bench(exe, scene_path, mode, 2, frames, warmup, samples),
+                    args, f"{tag} 2T", lp_spread))
+                # Multisampled, the third column is litpipe's single-sample frame at 2 threads
+                # (the cost of the samples); else its 1-thread frame (the threads' speedup).
+                third = (2, 1) if samples > 1 else (1, 1)
                 lp1_runs.append(measured(
-                    lambda: litpipe_bench(exe, scene_path, mode, 1, frames, warmup), args,
-                    f"{tag} 1T", lp_spread))
+                    lambda: litpipe_bench(exe, scene_path, mode, third[0], frames, warmup,
+                                          third[1]),
+                    args, f"{tag} {'1x 2T' if samples > 1 else '1T'}", lp_spread))
             (gl_ms, gl_min, gl_img), o_gl = min(gl_runs, key=lambda run: run[0][0])
             b2, o_lp2 = min(lp2_runs, key=lambda run: run[0]["ms_median"])
             b1, o_lp1 = min(lp1_runs, key=lambda run: run[0]["ms_median"])
-            lp_img = litpipe_render(exe, scene_path, mode, CASES_DIR / f"{tag}-litpipe.png")
+            lp_img = litpipe_render(exe, scene_path, mode, CASES_DIR / f"{tag}-litpipe.png",
+                                    samples)
             Image.fromarray(gl_img).save(CASES_DIR / f"{tag}-llvmpipe.png")
             side_by_side(gl_img, lp_img, CASES_DIR / f"{tag}-side-by-side.png")
-            if tag == "sphere-100k-phong":
+            if tag == "sphere-100k-phong" and samples == 1:
                 shutil.copy(CASES_DIR / f"{tag}-side-by-side.png", TARGET / "bench-sphere100k-phong.png")
             if b2["triangles"] != len(triangles):
                 print(f"warning: {tag}: litpipe has {b2['triangles']} triangles, GL {len(triangles)}",
@@ -1015,7 +1130,11 @@ def main() -> int:
                 "gl_ms": gl_ms, "gl_min_ms": gl_min,
                 "lp2_ms": b2["ms_median"], "lp2_min_ms": b2["ms_min"],
                 "lp1_ms": b1["ms_median"], "lp1_min_ms": b1["ms_min"],
-                "goal_ratio": case.goal_ratio, "goal_speedup": case.goal_speedup,
+                "samples": samples,
+                "goal_ratio": case.goal_ratio_ms if samples > 1 else case.goal_ratio,
+                "goal_speedup": case.goal_speedup,
+                "goal_cost": case.goal_cost_ms if samples > 1 else None,
+                "lp1x_ms": b1["ms_median"] if samples > 1 else None,
                 "image": img, "litpipe_bench_2t": b2,
                 "others_cores": {"gl": o_gl.cores, "lp2": o_lp2.cores, "lp1": o_lp1.cores},
                 "probe_s": {"gl": o_gl.probe, "lp2": o_lp2.probe, "lp1": o_lp1.probe},
@@ -1024,21 +1143,26 @@ def main() -> int:
             rows.append(row)
             print(
                 f"{tag}: llvmpipe {gl_ms:.2f} ms, litpipe 2T {b2['ms_median']:.2f} ms, "
-                f"1T {b1['ms_median']:.2f} ms, agreement {100 * img['agree']:.2f}% "
+                f"{'1x 2T' if samples > 1 else '1T'} {b1['ms_median']:.2f} ms, agreement {100 * img['agree']:.2f}% "
                 f"(both covered {100 * img['agree_both']:.2f}%, coverage differs on "
                 f"{img['coverage_mismatch']} px)",
                 file=sys.stderr, flush=True,
             )
 
     elapsed = time.time() - started
-    md = table(rows)
+    md = table(rows, samples)
     print(md)
+    label = args.label or info["litpipe_commit"]
+    drew = bool(rows) and chart(rows, samples, label, Path(args.chart))
     report = [
         "# litpipe vs llvmpipe",
         "",
         f"- machine: {info['cpu']}, {info['cpus']} CPUs ({info['hypervisor']}), "
         f"{info['memory_gib']} GiB, Linux {info['kernel']}",
         f"- llvmpipe: `{info['gl_renderer']}`, `{info['gl_version']}`, LP_NUM_THREADS={args.gl_threads}",
+        f"- samples per pixel: {samples}"
+        + (" (llvmpipe: a multisampled framebuffer resolved by glBlitFramebuffer in the frame; "
+           "the litpipe 1x column is its single-sample frame at 2 threads)" if samples > 1 else ""),
         f"- litpipe: {args.label or info['litpipe_commit']} (`{exe}`)",
         f"- {frames} timed frames after {warmup} warm-up frames, median"
         + (f", the lowest of {args.rounds} rounds that measure the renderers in turn"
@@ -1060,7 +1184,9 @@ def main() -> int:
         md,
         "Fastest frames (min instead of median), and the image comparison in detail:",
         "",
-        "| case | mode | llvmpipe min ms | litpipe 2T min ms | ratio of mins | litpipe 1T min ms | "
+        "| case | mode | llvmpipe min ms | litpipe 2T min ms | ratio of mins | "
+        + ("litpipe 1x 2T min ms | " if samples > 1 else "litpipe 1T min ms | ")
+        +
         "covered px (GL / litpipe) | coverage differs px | agreement where both cover | "
         "max diff | mean diff | all pixels | other load (cores: GL / 2T / 1T) | "
         "host (slowdown: GL / 2T / 1T) |",
@@ -1084,7 +1210,8 @@ def main() -> int:
         json.dumps({"machine": info, "frames": frames, "warmup": warmup, "rows": rows,
                     "seconds": elapsed}, indent=1, default=float)
     )
-    print(f"wrote {args.report} ({elapsed:.0f} s)", file=sys.stderr)
+    print(f"wrote {args.report}" + (f" and {args.chart}" if drew else "") + f" ({elapsed:.0f} s)",
+          file=sys.stderr)
     return 0
 
 

@@ -2,7 +2,7 @@
 # Installs what bench/llvmpipe/compare.py needs on a fresh Debian (bookworm) machine, as root:
 # Mesa's EGL and its llvmpipe driver (software OpenGL, no GPU, no display), Python's venv and
 # Node's npm (for the Stanford bunny package), and a Python venv at target/bench-venv with
-# moderngl, numpy, pillow and trimesh. Safe to run again: it installs only what is missing.
+# moderngl, numpy, pillow, trimesh and matplotlib (the chart). Safe to run again: it installs only what is missing.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -40,9 +40,9 @@ fi
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-if ! "$venv/bin/python" -c "import moderngl, numpy, PIL, trimesh" 2>/dev/null; then
+if ! "$venv/bin/python" -c "import moderngl, numpy, PIL, trimesh, matplotlib" 2>/dev/null; then
     "$venv/bin/python" -m pip install --quiet --upgrade pip
-    "$venv/bin/python" -m pip install --quiet moderngl numpy pillow trimesh
+    "$venv/bin/python" -m pip install --quiet moderngl numpy pillow trimesh matplotlib
 fi
 
 # The Stanford bunny (npm package `bunny`: 3,674 triangles, positions and cells as JSON-like JS).
@@ -54,7 +54,7 @@ if [ ! -f "$npm_dir/node_modules/bunny/index.js" ]; then
 fi
 
 "$venv/bin/python" - <<'PY'
-import moderngl, numpy, PIL, trimesh
+import moderngl, numpy, PIL, trimesh, matplotlib
 print("bench venv ready: moderngl", moderngl.__version__, "numpy", numpy.__version__,
-      "pillow", PIL.__version__, "trimesh", trimesh.__version__)
+      "pillow", PIL.__version__, "trimesh", trimesh.__version__, "matplotlib", matplotlib.__version__)
 PY
