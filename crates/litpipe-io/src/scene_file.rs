@@ -202,6 +202,33 @@ pub fn parse_with_warnings(
     file: &Path,
     base: &Path,
 ) -> Result<(Scene, Vec<String>), LoadError> {
+    parse_detailed(source, file, base).map(|p| (p.scene, p.warnings))
+}
+
+/// A scene file read, with what became of each of its `[[objects]]` entries: what a caller
+/// that rebuilds the file's objects (the Python package) needs beyond the core scene.
+#[derive(Debug, Clone)]
+pub struct Parsed {
+    /// The scene, as [`parse`] returns it.
+    pub scene: Scene,
+    /// What the scene's mesh files warned of, one line each.
+    pub warnings: Vec<String>,
+    /// One entry per `[[objects]]` entry of the file, in order.
+    pub sources: Vec<ObjectSource>,
+}
+
+/// What one `[[objects]]` entry became.
+#[derive(Debug, Clone)]
+pub struct ObjectSource {
+    /// Its objects in [`Parsed::scene`]'s `objects`: one, or one per material of its mesh
+    /// file ([`mesh_file::MeshFile::objects`]).
+    pub objects: Range<usize>,
+    /// The mesh file it names, as read; None for a primitive.
+    pub file: Option<Arc<mesh_file::MeshFile>>,
+}
+
+/// [`parse_with_warnings`], with what became of each `[[objects]]` entry.
+pub fn parse_detailed(source: &str, file: &Path, base: &Path) -> Result<Parsed, LoadError> {
     let doc = DeTable::parse(source).ok();
     let raw: RawScene =
         toml::from_str(source).map_err(|e| toml_error(file, source, doc.as_ref(), &e))?;
@@ -211,10 +238,14 @@ pub fn parse_with_warnings(
         doc: doc.as_ref(),
         warnings: Default::default(),
     };
-    let scene = resolve(raw, &cx, base)?;
+    let (scene, sources) = resolve(raw, &cx, base)?;
     litpipe::validate::scene(&scene)
         .map_err(|e| cx.at_path(&cx.key_in_file(&e.path), &e.message))?;
-    Ok((scene, cx.warnings.into_inner()))
+    Ok(Parsed {
+        scene,
+        warnings: cx.warnings.into_inner(),
+        sources,
+    })
 }
 
 /// Error context: the file and its parsed document, to turn key paths into positions.
@@ -410,7 +441,7 @@ fn v3(a: [f32; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
 
-fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
+fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<(Scene, Vec<ObjectSource>), LoadError> {
     let defaults = RenderSettings::default();
     let r = raw.render;
     let side = |v: Option<Spanned<i64>>, default: u32, name: &str| -> Result<u32, LoadError> {
@@ -492,6 +523,7 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
 
     let mut meshes: HashMap<(String, String), ObjectMesh> = HashMap::new();
     let mut objects = Vec::with_capacity(raw.objects.len());
+    let mut sources = Vec::with_capacity(raw.objects.len());
     for (i, spanned) in raw.objects.iter().enumerate() {
         let o = spanned.get_ref();
         let material = match &o.material {
@@ -526,7 +558,8 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
             rotate: o.rotate.map_or(Vec3::ZERO, v3),
             translate: o.translate.map_or(Vec3::ZERO, v3),
         };
-        match file {
+        let first = objects.len();
+        match &file {
             // A mesh file's own materials, one object per material, unless `material` names
             // one for all of it.
             Some(file) => {
@@ -538,6 +571,10 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
                 transform,
             }),
         }
+        sources.push(ObjectSource {
+            objects: first..objects.len(),
+            file,
+        });
     }
     // Material values are checked here, under their own names, before objects use them.
     for (name, m) in &raw.materials {
@@ -552,13 +589,14 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
             })?;
     }
 
-    Ok(Scene {
+    let scene = Scene {
         render,
         camera,
         ambient: raw.ambient.intensity.map_or(Scene::default().ambient, v3),
         lights,
         objects,
-    })
+    };
+    Ok((scene, sources))
 }
 
 fn check_material(_name: &str, m: &Material) -> Result<(), (String, String)> {

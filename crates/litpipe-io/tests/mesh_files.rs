@@ -102,6 +102,25 @@ fn a_scene_object_takes_the_files_materials_one_object_each_unless_overridden() 
     );
     // The split keeps only the vertices each part uses: the shiny triangle uses 3 of 5.
     assert_eq!(s.objects[1].mesh.positions().len(), 3);
+
+    // What became of each entry: its objects and the file it read (shared by both entries).
+    let source = std::fs::read_to_string(&scene).unwrap();
+    let parsed = litpipe_io::scene_file::parse_detailed(&source, &scene, dir.path()).unwrap();
+    assert_eq!(parsed.scene, s);
+    let ranges: Vec<_> = parsed.sources.iter().map(|o| o.objects.clone()).collect();
+    assert_eq!(ranges, vec![0..2, 2..3]);
+    let files: Vec<_> = parsed
+        .sources
+        .iter()
+        .map(|o| o.file.clone().unwrap())
+        .collect();
+    assert!(std::sync::Arc::ptr_eq(&files[0], &files[1]));
+    assert_eq!(files[0].materials.len(), 3, "red, shiny and matte (unused)");
+    let primitive = "[[objects]]\nmesh = \"cube\"\n";
+    let parsed =
+        litpipe_io::scene_file::parse_detailed(primitive, Path::new("p.toml"), dir.path()).unwrap();
+    assert_eq!(parsed.sources.len(), 1);
+    assert!(parsed.sources[0].file.is_none() && parsed.sources[0].objects == (0..1));
 }
 
 #[test]
