@@ -11,6 +11,7 @@
 
 mod convert;
 mod errors;
+mod file_materials;
 mod mesh;
 mod output;
 mod scene;

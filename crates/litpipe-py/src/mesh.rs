@@ -5,6 +5,7 @@
 
 use crate::convert::{self, type_name};
 use crate::errors;
+use crate::file_materials::{self, FileMaterials};
 use litpipe::Mesh;
 use litpipe::glam::{Vec2, Vec3};
 use litpipe::normals;
@@ -71,19 +72,43 @@ pub enum Source {
 #[pyclass(name = "Mesh", module = "litpipe", frozen)]
 pub struct PyMesh {
     pub source: Source,
-    /// The generated or loaded mesh; a primitive or file mesh that came from a scene file is
-    /// generated or read again only when asked for.
-    mesh: Mutex<Option<Arc<Mesh>>>,
+    /// The generated or loaded mesh and its file's materials; a primitive or file mesh that
+    /// came from a scene file is generated or read again only when asked for.
+    loaded: Mutex<Loaded>,
     /// The material its source gave it (a trimesh's uniform material or face colour), which
     /// an object using the mesh takes when it is given none.
     pub material: Option<Material>,
 }
 
+/// What of a mesh is known yet.
+struct Loaded {
+    mesh: Option<Arc<Mesh>>,
+    /// The file's materials: `None` until a file mesh is read, `Some(None)` for a file
+    /// without materials and every other mesh.
+    materials: Option<Option<Arc<FileMaterials>>>,
+}
+
 impl PyMesh {
     pub fn new(source: Source, mesh: Option<Arc<Mesh>>) -> Self {
+        let materials = match source {
+            Source::File(_) => None,
+            _ => Some(None),
+        };
         PyMesh {
             source,
-            mesh: Mutex::new(mesh),
+            loaded: Mutex::new(Loaded { mesh, materials }),
+            material: None,
+        }
+    }
+
+    /// A mesh read, with its file's materials.
+    pub fn loaded(source: Source, mesh: Arc<Mesh>, materials: Option<Arc<FileMaterials>>) -> Self {
+        PyMesh {
+            source,
+            loaded: Mutex::new(Loaded {
+                mesh: Some(mesh),
+                materials: Some(materials),
+            }),
             material: None,
         }
     }
@@ -93,27 +118,51 @@ impl PyMesh {
         PyMesh::new(Source::Primitive { primitive, params }, None)
     }
 
-    /// The mesh file at `path` (loaded now, so that errors surface here).
-    pub fn load_file(path: &Path) -> PyResult<Self> {
-        let mesh = litpipe_io::mesh_file::load(path).map_err(errors::load)?;
-        let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-        Ok(PyMesh::new(Source::File(path), Some(Arc::new(mesh))))
+    /// The mesh file at `path` with its materials (loaded now, so that errors surface here);
+    /// what the file warns of becomes a Python warning.
+    pub fn load_file(py: Python<'_>, path: &Path) -> PyResult<Self> {
+        file_materials::read_mesh_file(py, path)
     }
 
     /// The core mesh, generating or reading it on first use.
     pub fn core(&self) -> PyResult<Arc<Mesh>> {
-        let mut guard = self.mesh.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(m) = guard.as_ref() {
+        let mut guard = self.loaded.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(m) = guard.mesh.as_ref() {
             return Ok(m.clone());
         }
         let mesh = match &self.source {
             Source::Primitive { primitive, .. } => primitive.mesh(),
-            Source::File(path) => litpipe_io::mesh_file::load(path).map_err(errors::load)?,
+            Source::File(path) => {
+                let file = litpipe_io::mesh_file::load_file(path).map_err(errors::load)?;
+                let (mesh, materials) = FileMaterials::split(file);
+                guard.materials.get_or_insert(materials);
+                mesh
+            }
             Source::Arrays => Mesh::default(),
         };
         let mesh = Arc::new(mesh);
-        *guard = Some(mesh.clone());
+        guard.mesh = Some(mesh.clone());
         Ok(mesh)
+    }
+
+    /// The mesh file's materials, reading the file on first use; None for a file without
+    /// materials and every other mesh.
+    pub fn file_materials(&self) -> PyResult<Option<Arc<FileMaterials>>> {
+        {
+            let guard = self.loaded.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(m) = &guard.materials {
+                return Ok(m.clone());
+            }
+        }
+        self.core()?;
+        let guard = self.loaded.lock().unwrap_or_else(|e| e.into_inner());
+        Ok(guard.materials.clone().flatten())
+    }
+
+    /// Gives a file mesh not read yet the materials the scene loader read from its file.
+    pub fn seed_file_materials(&self, materials: Option<Arc<FileMaterials>>) {
+        let mut guard = self.loaded.lock().unwrap_or_else(|e| e.into_inner());
+        guard.materials.get_or_insert(materials);
     }
 
     /// The normals the scene loader gives this mesh when an object names no `normals`:
@@ -488,9 +537,13 @@ impl PyMesh {
     /// ``.gltf`` or ``.glb``, with the vertex colours and texture coordinates it has; raises
     /// FileNotFoundError or ValueError with the file, line (or byte) and column, as the CLI
     /// does.
+    ///
+    /// The file's own materials (MTL, glTF) come along as ``materials`` and ``material_ids``:
+    /// an ``Object`` given the mesh and no material draws each triangle with its file's
+    /// material, as a scene file's object without ``material`` does.
     #[staticmethod]
-    fn from_file(path: PathBuf) -> PyResult<Self> {
-        PyMesh::load_file(&path)
+    fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        PyMesh::load_file(py, &path)
     }
 
     /// Converts a ``trimesh.Trimesh`` or a ``trimesh.Scene`` (every mesh of the scene graph
@@ -690,6 +743,24 @@ impl PyMesh {
             .transpose()
     }
 
+    /// The mesh file's own materials (its MTL's, its glTF's), each a new ``Material`` named
+    /// as in the file, in the order ``material_ids`` counts them; empty for a file without
+    /// materials and for every other mesh. An ``Object`` given the mesh and no material
+    /// draws each triangle with its material.
+    #[getter]
+    fn materials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        file_materials::materials_list(py, self.file_materials()?.as_deref())
+    }
+
+    /// For each triangle, its index into ``materials``, ``(M,)`` int64, read-only: -1 where
+    /// the file gives the triangle no material (it takes the default material). None when the
+    /// mesh has no file materials.
+    #[getter]
+    fn material_ids(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let n = self.core()?.triangles().len();
+        file_materials::ids_array(py, self.file_materials()?.as_deref(), n)
+    }
+
     /// The number of vertices.
     #[getter]
     fn n_vertices(&self) -> PyResult<usize> {
@@ -819,7 +890,9 @@ impl PyMesh {
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
         match other.cast::<PyMesh>() {
-            Ok(o) => Ok(*self.core()? == *o.get().core()? && self.material == o.get().material),
+            Ok(o) => Ok(*self.core()? == *o.get().core()?
+                && self.material == o.get().material
+                && self.file_materials()? == o.get().file_materials()?),
             Err(_) => Ok(false),
         }
     }
@@ -836,9 +909,12 @@ impl PyMesh {
                     if m.has_colors() { ", colors" } else { "" },
                     if m.uvs().is_empty() { "" } else { ", uvs" },
                     if self.material.is_some() {
-                        ", material"
+                        ", material".to_string()
                     } else {
-                        ""
+                        match self.file_materials() {
+                            Ok(Some(m)) => format!(", {} file materials", m.materials().len()),
+                            _ => String::new(),
+                        }
                     },
                 )
             })
@@ -858,13 +934,13 @@ pub fn as_mesh(obj: &Bound<'_, PyAny>) -> PyResult<Py<PyMesh>> {
         let s = s.to_cow()?;
         let is_file = s.contains('.') || s.contains('/') || s.contains('\\');
         if is_file {
-            PyMesh::load_file(Path::new(&*s))?
+            PyMesh::load_file(py, Path::new(&*s))?
         } else {
             PyMesh::primitive_from_kwargs(&s, None)?
         }
     } else if obj.hasattr("__fspath__")? {
         let path: PathBuf = obj.extract()?;
-        PyMesh::load_file(&path)?
+        PyMesh::load_file(py, &path)?
     } else if obj.hasattr("vertices")? && obj.hasattr("faces")?
         || type_name(obj) == "Scene" && obj.hasattr("dump")?
     {

@@ -887,20 +887,30 @@ impl PyMaterial {
 /// a meshio mesh; ``rotate`` is in degrees about x, then y, then z; ``scale`` one number or
 /// three; ``normals`` one of ``"average"``, ``"area"``, ``"angle"``, ``"face"``, ``"file"``
 /// (None: ``"average"`` for primitives, ``"file"`` for other meshes, as in scene files).
+///
+/// Without ``material``, an object whose mesh file has materials (MTL, glTF:
+/// ``Mesh.materials``) draws each triangle with its file's material and its ``material`` is
+/// None, as a scene file's object without ``material`` does; a ``material`` overrides them all.
 #[pyclass(name = "Object", module = "litpipe")]
 pub struct PyObject3d {
     pub mesh: Py<PyMesh>,
-    pub material: Py<PyMaterial>,
+    /// None: the mesh file's own materials.
+    pub material: Option<Py<PyMaterial>>,
     pub transform: Transform,
     pub normals: Option<NormalMode>,
+    /// The material of triangles whose file gives them none, when the object has no material
+    /// of its own: the default material (scene files), or the quick look's neutral one.
+    pub fallback: Material,
     /// The mesh with its normals applied, for the mode it was computed for.
     cache: Mutex<Option<(NormalMode, Arc<Mesh>)>>,
+    /// That mesh split by its file's materials (`file_materials`), for the mode.
+    pub(crate) parts: Mutex<Option<(NormalMode, Arc<Vec<crate::file_materials::Part>>)>>,
 }
 
 impl PyObject3d {
     pub fn new_unchecked(
         mesh: Py<PyMesh>,
-        material: Py<PyMaterial>,
+        material: Option<Py<PyMaterial>>,
         transform: Transform,
         normals: Option<NormalMode>,
         cached: Option<Arc<Mesh>>,
@@ -911,14 +921,22 @@ impl PyObject3d {
             material,
             transform,
             normals,
+            fallback: Material::default(),
             cache: Mutex::new(cached.map(|m| (mode, m))),
+            parts: Mutex::new(None),
         }
+    }
+
+    /// The normals the object's mesh gets: its own choice or the mesh's default.
+    pub fn normal_mode(&self) -> NormalMode {
+        self.normals
+            .unwrap_or_else(|| self.mesh.get().default_normals())
     }
 
     /// The mesh with the object's normals, computed once per mode.
     pub fn effective_mesh(&self) -> PyResult<Arc<Mesh>> {
         let mesh = self.mesh.get();
-        let mode = self.normals.unwrap_or_else(|| mesh.default_normals());
+        let mode = self.normal_mode();
         let mut guard = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((m, cached)) = guard.as_ref()
             && *m == mode
@@ -928,14 +946,6 @@ impl PyObject3d {
         let applied = Arc::new(normals::apply((*mesh.core()?).clone(), mode));
         *guard = Some((mode, applied.clone()));
         Ok(applied)
-    }
-
-    pub fn to_core(&self, py: Python<'_>) -> PyResult<Object> {
-        Ok(Object {
-            mesh: self.effective_mesh()?,
-            material: self.material.bind(py).try_borrow()?.inner,
-            transform: self.transform,
-        })
     }
 }
 
@@ -1007,10 +1017,11 @@ fn make_object(
     check_transform(&transform)?;
     let normals = parse_normals(normals)?;
     let mesh = as_mesh(mesh)?;
-    // A mesh that came with a material (a trimesh's colour) lends it to an object given none.
-    let material = match (material.filter(|m| !m.is_none()), mesh.get().material) {
-        (None, Some(m)) => Py::new(py, PyMaterial::from_core(m))?,
-        (material, _) => as_material(py, material)?,
+    // A mesh that came with a material (a trimesh's colour) lends it to an object given none;
+    // a mesh file's materials are the object's own when it is given none (None).
+    let material = match material.filter(|m| !m.is_none()) {
+        None => crate::file_materials::material_for_none(py, mesh.get())?,
+        material => Some(as_material(py, material)?),
     };
     Ok(PyObject3d::new_unchecked(
         mesh, material, transform, normals, None,
@@ -1041,16 +1052,23 @@ impl PyObject3d {
     fn set_mesh(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
         self.mesh = as_mesh(v)?;
         *self.cache.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
+        *self.parts.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
         Ok(())
     }
-    /// The material (shared: editing it changes every object that uses it).
+    /// The material (shared: editing it changes every object that uses it), or None when
+    /// the object draws its mesh file's own materials (``mesh.materials``). Setting None
+    /// gives it the file's materials again (the default material for a mesh without any).
     #[getter]
-    fn get_material(&self, py: Python<'_>) -> Py<PyMaterial> {
-        self.material.clone_ref(py)
+    fn get_material(&self, py: Python<'_>) -> Option<Py<PyMaterial>> {
+        self.material.as_ref().map(|m| m.clone_ref(py))
     }
     #[setter]
     fn set_material(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.material = as_material(v.py(), Some(v))?;
+        self.material = if v.is_none() {
+            crate::file_materials::material_for_none(v.py(), self.mesh.get())?
+        } else {
+            Some(as_material(v.py(), Some(v))?)
+        };
         Ok(())
     }
     /// Translation, applied last.
@@ -1097,7 +1115,7 @@ impl PyObject3d {
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
         let py = other.py();
         Ok(match other.cast::<PyObject3d>() {
-            Ok(o) => self.to_core(py)? == o.try_borrow()?.to_core(py)?,
+            Ok(o) => self.to_core_objects(py)? == o.try_borrow()?.to_core_objects(py)?,
             Err(_) => false,
         })
     }
@@ -1314,6 +1332,22 @@ impl PyScene {
 
     /// The core scene, every list entry checked for its type.
     pub fn to_core(&self, py: Python<'_>) -> PyResult<Scene> {
+        self.to_core_with_origins(py).map(|(scene, _)| scene)
+    }
+
+    /// The core scene checked by `validate::scene`, its errors naming the Python objects.
+    pub fn to_core_checked(&self, py: Python<'_>) -> PyResult<Scene> {
+        let (scene, origins) = self.to_core_with_origins(py)?;
+        crate::file_materials::validate(&scene, &origins)?;
+        Ok(scene)
+    }
+
+    /// The core scene and, for each core object, the Python object it is part of (an object
+    /// drawn with its file's materials is one core object per material).
+    fn to_core_with_origins(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<(Scene, crate::file_materials::ObjectOrigins)> {
         let mut lights = Vec::new();
         for (i, item) in self.lights.bind(py).iter().enumerate() {
             let l = item.cast::<PyLight>().map_err(|_| {
@@ -1324,84 +1358,73 @@ impl PyScene {
             })?;
             lights.push(l.try_borrow()?.inner);
         }
-        let mut objects = Vec::new();
-        for (i, item) in self.objects.bind(py).iter().enumerate() {
-            let o = item.cast::<PyObject3d>().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "scene.objects[{i}] must be a litpipe.Object, got {}",
-                    type_name(&item)
-                ))
-            })?;
-            objects.push(o.try_borrow()?.to_core(py)?);
-        }
-        Ok(Scene {
+        let items = self.objects.bind(py);
+        let (objects, origins) = crate::file_materials::ObjectOrigins::collect(
+            items.iter().enumerate().map(|(i, item)| {
+                let o = item.cast::<PyObject3d>().map_err(|_| {
+                    PyTypeError::new_err(format!(
+                        "scene.objects[{i}] must be a litpipe.Object, got {}",
+                        type_name(&item)
+                    ))
+                })?;
+                o.try_borrow()?.to_core_objects(py)
+            }),
+        )?;
+        let scene = Scene {
             render: self.render.clone(),
             camera: self.camera.bind(py).try_borrow()?.to_core(),
             ambient: self.ambient,
             lights,
             objects,
-        })
+        };
+        Ok((scene, origins))
     }
 
-    /// A Python scene from a loaded core scene, with the scene file's object information.
+    /// A Python scene from a parsed scene file, with the file's object information: one
+    /// object per `[[objects]]` entry.
     fn from_loaded(
         py: Python<'_>,
-        core: Scene,
+        parsed: litpipe_io::scene_file::Parsed,
         infos: Vec<ObjectInfo>,
         base: &Path,
     ) -> PyResult<Self> {
         let mut materials: HashMap<String, Py<PyMaterial>> = HashMap::new();
         let mut meshes: HashMap<String, Py<PyMesh>> = HashMap::new();
-        let mut objects = Vec::with_capacity(core.objects.len());
-        let consistent = infos.len() == core.objects.len();
-        for (i, o) in core.objects.iter().enumerate() {
-            let info = if consistent { infos.get(i) } else { None };
-            let material = match info.and_then(|i| i.material.clone()) {
-                Some(name) => match materials.get(&name) {
+        let objects = if infos.len() == parsed.sources.len() {
+            let entries = infos.iter().zip(&parsed.sources).map(|(info, source)| {
+                let key = format!("{} {:?}", info.mesh, info.params);
+                let mesh = match meshes.get(&key) {
                     Some(m) => m.clone_ref(py),
                     None => {
-                        let m = Py::new(
-                            py,
-                            PyMaterial {
-                                inner: o.material,
-                                name: Some(name.clone()),
-                            },
-                        )?;
-                        materials.insert(name, m.clone_ref(py));
+                        let first = source.objects.start;
+                        let m =
+                            Py::new(py, mesh_from_info(info, base, &parsed.scene.objects[first]))?;
+                        meshes.insert(key, m.clone_ref(py));
                         m
                     }
-                },
-                None => Py::new(
-                    py,
-                    PyMaterial {
-                        inner: o.material,
-                        name: None,
-                    },
-                )?,
-            };
-            let mesh = match info {
-                Some(info) => {
-                    let key = format!("{} {:?}", info.mesh, info.params);
-                    match meshes.get(&key) {
-                        Some(m) => m.clone_ref(py),
-                        None => {
-                            let m = Py::new(py, mesh_from_info(info, base, o))?;
-                            meshes.insert(key, m.clone_ref(py));
-                            m
-                        }
-                    }
-                }
-                None => Py::new(py, PyMesh::new(Source::Arrays, Some(o.mesh.clone())))?,
-            };
-            let normals = info.and_then(|i| i.normals);
-            objects.push(PyObject3d::new_unchecked(
-                mesh,
-                material,
-                o.transform,
-                normals,
-                Some(o.mesh.clone()),
-            ));
-        }
+                };
+                Ok(crate::file_materials::EntryInfo {
+                    material: info.material.as_deref(),
+                    mesh,
+                    normals: info.normals,
+                })
+            });
+            crate::file_materials::scene_objects(py, &parsed, entries, &mut materials)?
+        } else {
+            // The TOML did not read as the loader read it: every core object as arrays.
+            let mut objects = Vec::with_capacity(parsed.scene.objects.len());
+            for o in &parsed.scene.objects {
+                objects.push(PyObject3d::new_unchecked(
+                    Py::new(py, PyMesh::new(Source::Arrays, Some(o.mesh.clone())))?,
+                    Some(Py::new(py, PyMaterial::from_core(o.material))?),
+                    o.transform,
+                    None,
+                    Some(o.mesh.clone()),
+                ));
+            }
+            objects
+        };
+        let core = parsed.scene;
         PyScene::new_parts(
             py,
             core.render,
@@ -1412,25 +1435,12 @@ impl PyScene {
         )
     }
 
-    /// A framed scene (one object) whose object shows `mesh` with the framing's normals.
+    /// A framed scene whose one object shows `mesh` with the framing's normals (the framed
+    /// objects are its parts, one per material of its file).
     fn from_framed(py: Python<'_>, framed: Scene, mesh: Py<PyMesh>) -> PyResult<Self> {
-        let mut objects = Vec::new();
-        for o in &framed.objects {
-            let material = Py::new(
-                py,
-                PyMaterial {
-                    inner: o.material,
-                    name: None,
-                },
-            )?;
-            objects.push(PyObject3d::new_unchecked(
-                mesh.clone_ref(py),
-                material,
-                o.transform,
-                None,
-                Some(o.mesh.clone()),
-            ));
-        }
+        let objects = crate::file_materials::framed_object(py, &framed.objects, mesh)?
+            .into_iter()
+            .collect();
         PyScene::new_parts(
             py,
             framed.render,
@@ -1442,8 +1452,10 @@ impl PyScene {
     }
 
     fn load_text(py: Python<'_>, text: &str, file: &Path, base: &Path) -> PyResult<Self> {
-        let core = litpipe_io::scene_file::parse(text, file, base).map_err(errors::load)?;
-        PyScene::from_loaded(py, core, object_infos(text), base)
+        let parsed =
+            litpipe_io::scene_file::parse_detailed(text, file, base).map_err(errors::load)?;
+        crate::file_materials::warn(py, &parsed.warnings)?;
+        PyScene::from_loaded(py, parsed, object_infos(text), base)
     }
 }
 
@@ -1600,7 +1612,15 @@ impl PyScene {
                 litpipe_io::QUICK_LOOK_CREASE_DEGREES,
             ))
         };
-        let mut framed = litpipe_io::framing::frame_mesh(shown, render);
+        let mut framed = match mesh.get().file_materials()? {
+            // The file's materials, as the quick look of the file gives them.
+            Some(materials) => litpipe_io::framing::frame_objects(
+                crate::file_materials::quick_look_objects(&materials, shown),
+                render,
+                litpipe_io::framing::View::default(),
+            ),
+            None => litpipe_io::framing::frame_mesh(shown, render),
+        };
         if let Some(m) = mesh.get().material {
             framed.objects.iter_mut().for_each(|o| o.material = m);
         }
@@ -1623,9 +1643,10 @@ impl PyScene {
         }
         let mut render = RenderSettings::default();
         apply_settings(&mut render, settings)?;
-        let framed = litpipe_io::load_scene_or_mesh(&path, render).map_err(errors::load)?;
-        let absolute = std::path::absolute(&path).unwrap_or(path);
-        let mesh = Py::new(py, PyMesh::new(Source::File(absolute), None))?;
+        let file = litpipe_io::mesh_file::load_file(&path).map_err(errors::load)?;
+        crate::file_materials::warn(py, &file.warnings)?;
+        let framed = litpipe_io::quick_look(&file, render, litpipe_io::framing::View::default());
+        let mesh = Py::new(py, crate::file_materials::mesh_of_file(&path, file))?;
         PyScene::from_framed(py, framed, mesh)
     }
 
@@ -1691,7 +1712,7 @@ impl PyScene {
             }
             _ => None,
         };
-        let scene = self.to_core(py)?;
+        let scene = self.to_core_checked(py)?;
         let outputs = Outputs {
             linear: float,
             depth,
@@ -1707,7 +1728,7 @@ impl PyScene {
 
     /// The rendered image as PNG bytes, for Jupyter.
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let scene = self.to_core(py)?;
+        let scene = self.to_core_checked(py)?;
         let frame = render_core(py, scene, Outputs::default(), 0)?;
         let png = litpipe_io::image::encode_png(frame.width, frame.height, &frame.color)
             .map_err(|e| PyRuntimeError::new_err(format!("PNG encoding failed: {e}")))?;

@@ -10,7 +10,7 @@ use crate::errors;
 use crate::mesh::{Param, PyMesh, Source};
 use crate::scene::{PyObject3d, PyScene};
 use litpipe::glam::Vec3;
-use litpipe::{LightKind, Material, Mesh, Projection, validate};
+use litpipe::{LightKind, Material, Mesh, Projection};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::fmt::Write as _;
@@ -87,8 +87,7 @@ fn obj_text(mesh: &Mesh) -> String {
 
 /// The scene's TOML; with `path`, also writes it there and its array meshes beside it.
 pub fn write(py: Python<'_>, scene: &PyScene, path: Option<&Path>) -> PyResult<String> {
-    let core = scene.to_core(py)?;
-    validate::scene(&core).map_err(errors::scene)?;
+    let core = scene.to_core_checked(py)?;
     let out_dir: Option<PathBuf> = path.map(|p| {
         let dir = match p.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -179,20 +178,36 @@ pub fn write(py: Python<'_>, scene: &PyScene, path: Option<&Path>) -> PyResult<S
         );
     }
 
-    // Materials get their own name where they have one, shared by identity and by value.
+    // Materials get their own name where they have one, shared by identity and by value. An
+    // object drawn with its mesh file's materials names none, as in the scene file it reads
+    // back from; one without a material whose mesh has no file materials is written with the
+    // material it is drawn with.
     let objects = scene.objects.bind(py);
     let mut by_ptr: Vec<(usize, String)> = Vec::new();
     let mut named: Vec<(String, Material)> = Vec::new();
-    let mut object_material = Vec::new();
+    let mut object_material: Vec<Option<String>> = Vec::new();
     for item in objects.iter() {
         let o = item.cast::<PyObject3d>()?.try_borrow()?;
-        let ptr = o.material.as_ptr() as usize;
-        if let Some((_, n)) = by_ptr.iter().find(|(p, _)| *p == ptr) {
-            object_material.push(n.clone());
-            continue;
-        }
-        let m = o.material.bind(py).try_borrow()?;
-        let base = m.name.clone().unwrap_or_else(|| "material".to_string());
+        let (ptr, name, inner) = match &o.material {
+            Some(material) => {
+                let ptr = material.as_ptr() as usize;
+                if let Some((_, n)) = by_ptr.iter().find(|(p, _)| *p == ptr) {
+                    object_material.push(Some(n.clone()));
+                    continue;
+                }
+                let m = material.bind(py).try_borrow()?;
+                (Some(ptr), m.name.clone(), m.inner)
+            }
+            None => {
+                let mesh = o.mesh.get();
+                if mesh.file_materials()?.is_some() {
+                    object_material.push(None);
+                    continue;
+                }
+                (None, None, mesh.material.unwrap_or(o.fallback))
+            }
+        };
+        let base = name.unwrap_or_else(|| "material".to_string());
         let mut k = 1;
         let name = loop {
             let candidate = if k == 1 {
@@ -201,16 +216,18 @@ pub fn write(py: Python<'_>, scene: &PyScene, path: Option<&Path>) -> PyResult<S
                 format!("{base}_{k}")
             };
             match named.iter().find(|(n, _)| *n == candidate) {
-                Some((_, existing)) if *existing == m.inner => break candidate,
+                Some((_, existing)) if *existing == inner => break candidate,
                 Some(_) => k += 1,
                 None => {
-                    named.push((candidate.clone(), m.inner));
+                    named.push((candidate.clone(), inner));
                     break candidate;
                 }
             }
         };
-        by_ptr.push((ptr, name.clone()));
-        object_material.push(name);
+        if let Some(ptr) = ptr {
+            by_ptr.push((ptr, name.clone()));
+        }
+        object_material.push(Some(name));
     }
     for (name, m) in &named {
         let _ = writeln!(s, "\n[materials.{}]", key(name));
@@ -273,7 +290,9 @@ pub fn write(py: Python<'_>, scene: &PyScene, path: Option<&Path>) -> PyResult<S
                 let _ = writeln!(s, "mesh = {}", quote(&file_name));
             }
         }
-        let _ = writeln!(s, "material = {}", quote(&object_material[i]));
+        if let Some(name) = &object_material[i] {
+            let _ = writeln!(s, "material = {}", quote(name));
+        }
         let t = &o.transform;
         let _ = writeln!(s, "translate = {}", arr(t.translate));
         let _ = writeln!(s, "rotate = {}", arr(t.rotate));

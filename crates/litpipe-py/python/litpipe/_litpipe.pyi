@@ -68,7 +68,9 @@ class Mesh:
     @staticmethod
     def from_file(path: _PathLike) -> Mesh:
         """Reads .obj (+.mtl), .ply, .stl, .gltf or .glb by the extension
-        (FileNotFoundError / ValueError with file:line:col or the byte)."""
+        (FileNotFoundError / ValueError with file:line:col or the byte), with the file's own
+        materials (``materials``, ``material_ids``); what the file warns of (a missing .mtl)
+        is a UserWarning."""
     @staticmethod
     def from_trimesh(mesh: Any, vertex_normals: bool = False) -> Mesh:
         """From a trimesh.Trimesh or a trimesh.Scene (its geometries placed by their nodes
@@ -101,6 +103,14 @@ class Mesh:
     def material(self) -> Optional[Material]:
         """The material the mesh's source gave it (a trimesh's uniform colour), or None; an
         object given the mesh and no material uses it."""
+    @property
+    def materials(self) -> List[Material]:
+        """The mesh file's own materials (MTL, glTF) as new Materials named as in the file,
+        in the order ``material_ids`` counts them; empty for other meshes."""
+    @property
+    def material_ids(self) -> Optional[npt.NDArray[np.int64]]:
+        """(M,) int64 index into ``materials`` per triangle, read-only, -1 where the file
+        gives the triangle none (the default material); None without file materials."""
     @property
     def n_vertices(self) -> int: ...
     @property
@@ -293,7 +303,12 @@ class Object:
     def mesh(self) -> Mesh: ...
     @mesh.setter
     def mesh(self, value: _MeshLike) -> None: ...
-    material: Material
+    @property
+    def material(self) -> Optional[Material]:
+        """None when the object draws its mesh file's own materials (``mesh.materials``);
+        setting None gives it those again (a default Material for a mesh without any)."""
+    @material.setter
+    def material(self, value: Optional[Material]) -> None: ...
     @property
     def translate(self) -> Tuple[float, float, float]: ...
     @translate.setter
