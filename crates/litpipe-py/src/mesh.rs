@@ -585,7 +585,11 @@ impl PyMesh {
     /// two triangles each; other cell types (lines, vertices, volumes) are ignored.
     ///
     /// ``normals`` names a ``point_data`` entry to take as vertex normals (such as
-    /// ``"obj:vn"`` or ``"Normals"``); by default none are taken.
+    /// ``"obj:vn"`` or ``"Normals"``); by default none are taken. Vertex colours and texture
+    /// coordinates come from ``point_data`` under a PLY file's names, as meshio reads and
+    /// writes them: ``red``, ``green``, ``blue`` (or ``r g b``, ``diffuse_red ...``; integers
+    /// over their type's largest value, floats as linear RGB) and ``u``, ``v`` (or ``s t``,
+    /// ``texture_u texture_v``, ``texture_s texture_t``, or an OBJ's ``obj:vt``).
     #[staticmethod]
     #[pyo3(signature = (mesh, normals=None))]
     fn from_meshio(mesh: &Bound<'_, PyAny>, normals: Option<&str>) -> PyResult<Self> {
@@ -682,7 +686,17 @@ impl PyMesh {
             faces.len(),
             false,
         )?;
-        PyMesh::from_array_likes(&points, &faces_array, normals.as_ref())
+        let helpers = py.import("litpipe._meshio")?;
+        let point_data = mesh.getattr("point_data")?;
+        let colors = helpers.call_method1("point_colors", (&point_data, n_points))?;
+        let uvs = helpers.call_method1("point_uvs", (&point_data, n_points))?;
+        PyMesh::from_all_arrays(
+            &points,
+            &faces_array,
+            normals.as_ref(),
+            Some(&colors),
+            Some(&uvs),
+        )
     }
 
     /// A built-in primitive: ``"sphere"``, ``"icosphere"``, ``"cube"``, ``"plane"``,
@@ -871,16 +885,35 @@ impl PyMesh {
         trimesh.getattr("Trimesh")?.call((), Some(&kwargs))
     }
 
-    /// A ``meshio.Mesh`` with one ``triangle`` cell block (and ``point_data["normals"]``).
+    /// A ``meshio.Mesh`` with one ``triangle`` cell block and, as ``point_data``, what the
+    /// mesh has of vertex normals (``"normals"``, ``(N, 3)``), colours (``"red"``,
+    /// ``"green"``, ``"blue"``: linear RGB float32, one array each) and texture coordinates
+    /// (``"u"``, ``"v"``). Colours and texture coordinates take a PLY file's names, as meshio's
+    /// PLY reader gives them and its writer writes them (``meshio.write("m.ply", ...)``), and
+    /// ``from_meshio`` reads them back.
     fn to_meshio<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let meshio = py.import("meshio")?;
         let m = self.core()?;
         let cells = PyList::empty(py);
         cells.append(("triangle", faces_array(py, &m, false)?))?;
         let kwargs = PyDict::new(py);
+        let point_data = PyDict::new(py);
         if let Some(n) = normals_array(py, &m, false)? {
-            let point_data = PyDict::new(py);
             point_data.set_item("normals", n)?;
+        }
+        let column = |values: Vec<f32>| PyArray1::from_vec(py, values);
+        if m.has_colors() {
+            let c = m.colors();
+            point_data.set_item("red", column(c.iter().map(|c| c.x).collect()))?;
+            point_data.set_item("green", column(c.iter().map(|c| c.y).collect()))?;
+            point_data.set_item("blue", column(c.iter().map(|c| c.z).collect()))?;
+        }
+        if !m.uvs().is_empty() {
+            let t = m.uvs();
+            point_data.set_item("u", column(t.iter().map(|t| t.x).collect()))?;
+            point_data.set_item("v", column(t.iter().map(|t| t.y).collect()))?;
+        }
+        if !point_data.is_empty() {
             kwargs.set_item("point_data", point_data)?;
         }
         meshio

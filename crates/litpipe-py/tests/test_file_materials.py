@@ -2,7 +2,8 @@
 file's object without ``material``: ``Object(path)``, ``Object(Mesh.from_file(path))`` and
 ``Scene.add(path)`` draw each triangle with its file's material, one core object per material,
 exactly as ``litpipe render`` draws the same file in a scene file (compared byte for byte); a
-``material`` overrides them all; ``Scene.to_toml`` and ``Scene.from_toml`` keep that meaning."""
+``material`` overrides them all; ``Scene.to_toml`` and ``Scene.from_toml`` keep that meaning.
+Also ``Mesh.to_meshio`` / ``from_meshio`` with vertex colours and texture coordinates."""
 
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ import pytest
 
 import litpipe
 from conftest import read_png, run_cli
+
+meshio = pytest.importorskip("meshio")
 
 # Two unit quads side by side in the z = 0 plane, facing +z (the camera): the left one in
 # material "red" (Kd red), the right one in "blue" (Kd blue). No ambient or specular colour,
@@ -334,3 +337,51 @@ def test_real_files_render_as_the_cli_renders_them(cli, real_meshes, tmp_path, r
     look = cli_render(cli, tmp_path, str(path), "--width", "200", "--height", "150")
     assert np.array_equal(litpipe.Scene.load(path, width=200, height=150).render(), look)
     assert np.array_equal(litpipe.Scene.from_mesh(mesh, width=200, height=150).render(), look)
+
+
+def test_to_meshio_carries_colours_and_uvs(tmp_path):
+    rng = np.random.default_rng(3)
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    colors = rng.random((4, 3)).astype(np.float32)
+    uvs = rng.random((4, 2)).astype(np.float32)
+    mesh = litpipe.Mesh(vertices, faces, colors=colors, uvs=uvs)
+
+    m = mesh.to_meshio()
+    assert sorted(m.point_data) == ["blue", "green", "red", "u", "v"]
+    assert np.array_equal(np.column_stack([m.point_data[k] for k in ("red", "green", "blue")]), colors)
+    back = litpipe.Mesh.from_meshio(m)
+    assert np.array_equal(back.colors, colors) and np.array_equal(back.uvs, uvs)
+    assert back == mesh
+
+    # Through a PLY file meshio writes: litpipe's reader and meshio's reader give them back.
+    ply = tmp_path / "colored.ply"
+    meshio.write(ply, m)
+    from_file = litpipe.Mesh.from_file(ply)
+    assert np.array_equal(from_file.colors, colors) and np.array_equal(from_file.uvs, uvs)
+    again = litpipe.Mesh.from_meshio(meshio.read(ply))
+    assert np.array_equal(again.colors, colors) and np.array_equal(again.uvs, uvs)
+
+    # A mesh without colours or uvs has no such point_data (and none at all).
+    plain = litpipe.Mesh(vertices, faces).to_meshio()
+    assert dict(plain.point_data) == {}
+
+
+def test_from_meshio_reads_byte_colours_of_a_real_ply(real_meshes):
+    path = real_meshes / "ply" / "test_pos_color_ascii.ply"
+    ours = litpipe.Mesh.from_file(path)
+    theirs = litpipe.Mesh.from_meshio(meshio.read(path))
+    assert ours.colors is not None
+    assert np.array_equal(theirs.colors, ours.colors)
+    assert np.array_equal(theirs.vertices, ours.vertices) and np.array_equal(theirs.faces, ours.faces)
+
+
+def test_from_meshio_ignores_per_corner_texture_coordinates():
+    # meshio's OBJ reader keeps `vt` lines as obj:vt even when they do not match the points.
+    # (meshio.Mesh checks the length only when it is made).
+    points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    m = meshio.Mesh(points, [("triangle", np.array([[0, 1, 2]]))])
+    m.point_data["obj:vt"] = np.zeros((5, 2))
+    assert litpipe.Mesh.from_meshio(m).uvs is None
+    m.point_data["obj:vt"] = np.ones((3, 3))
+    assert np.array_equal(litpipe.Mesh.from_meshio(m).uvs, np.ones((3, 2), dtype=np.float32))

@@ -79,7 +79,9 @@ class Mesh:
     @staticmethod
     def from_meshio(mesh: Any, normals: Optional[str] = None) -> Mesh:
         """From a meshio.Mesh: triangle cells, quads split in two; ``normals`` names a
-        point_data entry to use as vertex normals."""
+        point_data entry to use as vertex normals. Vertex colours from point_data
+        red/green/blue (r g b, diffuse_red ...; integers over their type's maximum), texture
+        coordinates from u/v (s t, texture_u texture_v, texture_s texture_t, obj:vt)."""
     @staticmethod
     def primitive(name: str, **params: Union[int, float, bool]) -> Mesh:
         """A built-in primitive ("sphere", "icosphere", "cube", "plane", "cylinder", "cone",
@@ -130,7 +132,8 @@ class Mesh:
     def to_trimesh(self) -> Any:
         """A trimesh.Trimesh (process=False)."""
     def to_meshio(self) -> Any:
-        """A meshio.Mesh with one triangle cell block."""
+        """A meshio.Mesh with one triangle cell block and point_data "normals" (N, 3),
+        "red", "green", "blue" (float32 linear RGB) and "u", "v", as far as the mesh has them."""
     def __eq__(self, other: object, /) -> bool: ...
 
 @final
