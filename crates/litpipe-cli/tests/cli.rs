@@ -406,7 +406,8 @@ fn every_simd_level_writes_the_same_image() {
     let scenes = scenes();
     let teapot = scenes.join("teapot.toml");
     let mut images = Vec::new();
-    for level in ["scalar", "lanes8", "avx2", "avx512"] {
+    for level in litpipe::SimdLevel::ALL {
+        let (required, level) = (level.is_supported(), level.name());
         let out = dir.path().join(format!("{level}.png"));
         let o = litpipe(
             &[
@@ -426,15 +427,16 @@ fn every_simd_level_writes_the_same_image() {
         let stderr = String::from_utf8_lossy(&o.stderr);
         if !o.status.success() {
             // A CPU without the level says so in one line; every supported level must match.
+            assert!(!required, "{level} is supported here but failed: {stderr}");
             assert!(stderr.contains("does not support SIMD level"), "{stderr}");
             continue;
         }
         images.push((level, litpipe_io::image::read_png(&out).unwrap()));
     }
-    assert!(
-        images.len() >= 2,
-        "at least scalar and lanes8 run everywhere"
-    );
+    // The levels this CPU runs (named on stderr when it lacks some, a failure when
+    // LITPIPE_REQUIRE_SIMD requires one it lacks).
+    let tested = litpipe::SimdLevel::levels_under_test();
+    assert_eq!(images.len(), tested.len(), "every level the CPU has ran");
     for (level, image) in &images[1..] {
         assert_eq!(image, &images[0].1, "{level} differs from scalar");
     }

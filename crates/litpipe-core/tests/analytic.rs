@@ -227,3 +227,114 @@ fn screen_space_interpolation_measurably_does_not() {
         "screen-space interpolation should be far off on a receding plane: {worst}"
     );
 }
+
+/// Gouraud on one large triangle in the plane z = 0 under a point light: every pixel is the
+/// three corners' lit colours (the equation at each corner, computed here) weighted by the
+/// barycentric coordinates of the surface point the pixel shows, computed here from the pixel
+/// centre's ray: the orthographic ray's foot, or where the perspective ray meets the plane
+/// (perspective-correct interpolation gives the surface point's weights, slide 36).
+fn gouraud_against_barycentric_weights(camera: Camera, ray: impl Fn(f32, f32) -> Vec3) {
+    let corners = [
+        Vec3::new(-10.0, -10.0, 0.0),
+        Vec3::new(10.0, -10.0, 0.0),
+        Vec3::new(0.0, 10.0, 0.0),
+    ];
+    let mesh = Mesh::new(corners.to_vec(), vec![[0, 1, 2]]).unwrap();
+    let mesh = litpipe::normals::apply(mesh, litpipe::NormalMode::Average);
+    let material = Material {
+        ka: 0.0,
+        kd: 0.9,
+        ks: 0.0,
+        ..Material::from_color(Vec3::ONE)
+    };
+    let (light_pos, abc, id) = (
+        Vec3::new(2.0, -1.0, 3.0),
+        [1.0, 0.05, 0.0],
+        Vec3::new(1.0, 0.8, 0.6),
+    );
+    let light = Light {
+        kind: LightKind::Point {
+            position: light_pos,
+            attenuation: abc,
+        },
+        diffuse: id,
+        specular: Vec3::ZERO,
+    };
+    // The equation at a point of the plane (normal +z): kd Od Id f_att (N . L).
+    let lit = |p: Vec3| {
+        let d = light_pos.distance(p);
+        let f_att = 1.0 / (abc[0] + abc[1] * d + abc[2] * d * d);
+        0.9 * f_att * (light_pos - p).normalize().z * id
+    };
+    let at_corners = corners.map(lit);
+    let (w, h) = (160u32, 120u32);
+    let render = |shading| {
+        let s = scene(
+            settings(w, h, shading),
+            camera,
+            vec![object(mesh.clone(), material)],
+            vec![light],
+            Vec3::ZERO,
+        );
+        let outputs = Outputs {
+            linear: true,
+            ..Outputs::default()
+        };
+        common::render(&s, 2, outputs)
+    };
+    let (gouraud, phong) = (render(Shading::Gouraud), render(Shading::Phong));
+    let area = |a: Vec3, b: Vec3, c: Vec3| (b - a).cross(c - a).z;
+    let whole = area(corners[0], corners[1], corners[2]);
+    let (mut checked, mut unlike_phong) = (0, 0);
+    for py in (0..h).step_by(7) {
+        for px in (0..w).step_by(5) {
+            let p = ray(px as f32 + 0.5, py as f32 + 0.5);
+            let weights = [
+                area(p, corners[1], corners[2]) / whole,
+                area(corners[0], p, corners[2]) / whole,
+                area(corners[0], corners[1], p) / whole,
+            ];
+            if weights.iter().any(|&l| l < 0.01) {
+                continue; // outside, or too near an edge to say which side a pixel is on
+            }
+            let expected: Vec3 = (0..3).map(|k| weights[k] * at_corners[k]).sum();
+            let got = gouraud.linear_pixel(px, py).unwrap();
+            assert!(
+                (got - expected).abs().max_element() < 2e-5,
+                "({px}, {py}): {got} against {expected} (weights {weights:?})"
+            );
+            checked += 1;
+            // The interpolated colour is not the equation at the pixel (slide 27).
+            let at_pixel = phong.linear_pixel(px, py).unwrap();
+            unlike_phong += usize::from((at_pixel - got).abs().max_element() > 1e-3);
+        }
+    }
+    assert!(checked > 300, "{checked} pixels checked");
+    assert!(
+        unlike_phong > checked / 2,
+        "{unlike_phong} of {checked} differ from Phong"
+    );
+}
+
+#[test]
+fn gouraud_interpolates_the_corners_colours_orthographic() {
+    // ortho_camera(4.0) at 160 x 120: 30 pixels per unit, the origin at the image's centre.
+    gouraud_against_barycentric_weights(ortho_camera(4.0), |x, y| {
+        Vec3::new((x - 80.0) / 30.0, -(y - 60.0) / 30.0, 0.0)
+    });
+}
+
+#[test]
+fn gouraud_interpolates_the_corners_colours_in_perspective() {
+    let eye = Vec3::new(0.0, 0.0, 5.0);
+    let camera = perspective_camera(eye, Vec3::ZERO, 60.0, 0.5, 100.0);
+    let (tan, aspect) = ((30f32).to_radians().tan(), 160.0 / 120.0);
+    gouraud_against_barycentric_weights(camera, |x, y| {
+        let dir = Vec3::new(
+            (2.0 * x / 160.0 - 1.0) * tan * aspect,
+            (1.0 - 2.0 * y / 120.0) * tan,
+            -1.0,
+        );
+        eye + eye.z * dir
+    });
+}

@@ -326,7 +326,7 @@ fn meshes_denser_than_the_pixels_shade_alike_on_every_simd_level() {
             .unwrap();
         assert!(reference.stats.pixels_shaded > 3000);
         assert!(2 * reference.stats.triangles_rasterized > reference.stats.pixels_shaded);
-        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        for level in SimdLevel::levels_under_test() {
             let frame = Renderer::with_simd(2, level).unwrap().render(&s).unwrap();
             let differing = (frame.color.iter().zip(&reference.color))
                 .filter(|(a, b)| a != b)
@@ -467,7 +467,7 @@ fn images_are_identical_on_every_simd_level() {
         let reference = scalar.render(&s).unwrap();
         let reference_linear = scalar.render_with(&s, linear).unwrap().linear;
         assert!(reference.stats.pixels_shaded > 5000);
-        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        for level in SimdLevel::levels_under_test() {
             let renderer = Renderer::with_simd(2, level).unwrap();
             let frame = renderer.render(&s).unwrap();
             let differing = frame
@@ -618,7 +618,7 @@ fn gouraud_lights_every_vertex_that_a_kept_triangle_uses() {
     let expected = common::render(&phong, 1, Outputs::default()).pixel(80, 60);
     // Ambient alone would give about 2 in blue; the light's diffuse term gives far more.
     assert!(expected[2] > 20, "the ground is lit: {expected:?}");
-    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+    for level in SimdLevel::levels_under_test() {
         let fresh = Renderer::with_simd(2, level).unwrap();
         let used = Renderer::with_simd(2, level).unwrap();
         // An earlier frame in another light, laid out without the hidden object, so that

@@ -307,3 +307,91 @@ fn the_c_abi_loads_mesh_bytes() {
         lp_session_free(s);
     }
 }
+
+/// The normal, depth and checker views against the formulas the session documents, computed
+/// here from the renderer's own output planes for the session's scene (not from the view code):
+/// normal `round(255 (N + 1) / 2)`; depth `round(255 (1 - 0.85 (d - lo) / (hi - lo)))` over the
+/// covered pixels' depths `lo..hi`; checker the linear colour times 1 or 0.35 by the parity of
+/// the cell `floor(4 p + 1/2)` of the world-space surface point `p`, then encoded. Uncovered
+/// pixels keep the colour image's background.
+#[test]
+fn normal_depth_and_checker_views_follow_their_formulas() {
+    use litpipe::glam::{Vec3, Vec4Swizzles};
+    use litpipe::pipeline::output::encode;
+    use litpipe::{Outputs, Renderer};
+    let preset = "object=torus;yaw=30;pitch=20;width=96;height=80";
+    let views = |view: &str| {
+        let mut s = session(&format!("{preset};view={view}"));
+        s.render().unwrap();
+        (s.rgba().to_vec(), s.scene().unwrap())
+    };
+    let (color, scene) = views("color");
+    let outputs = Outputs {
+        normal: true,
+        depth: true,
+        position: true,
+        linear: true,
+        ..Outputs::default()
+    };
+    let frame = Renderer::new(1)
+        .unwrap()
+        .render_with(&scene, outputs)
+        .unwrap();
+    let (normal, depth) = (frame.normal.unwrap(), frame.depth.unwrap());
+    let (position, linear) = (frame.position.unwrap(), frame.linear.unwrap());
+    let n = (frame.width * frame.height) as usize;
+    let drawn: Vec<usize> = (0..n).filter(|&i| depth[i] < 1.0).collect();
+    assert!(drawn.len() > 1500, "{} pixels drawn", drawn.len());
+    let lo = drawn
+        .iter()
+        .map(|&i| depth[i])
+        .fold(f32::INFINITY, f32::min);
+    let hi = drawn
+        .iter()
+        .map(|&i| depth[i])
+        .fold(f32::NEG_INFINITY, f32::max);
+    let world_from_eye = scene.camera.eye_from_world().inverse();
+    let v3 = |plane: &[f32], i: usize| Vec3::from_slice(&plane[3 * i..3 * i + 3]);
+    let (mut dark, mut bright) = (0, 0);
+    for view in ["normal", "depth", "checker"] {
+        let (rgba, _) = views(view);
+        for i in 0..n {
+            let got = [rgba[4 * i], rgba[4 * i + 1], rgba[4 * i + 2]];
+            let expected = if depth[i] >= 1.0 {
+                [color[4 * i], color[4 * i + 1], color[4 * i + 2]]
+            } else {
+                match view {
+                    "normal" => v3(&normal, i)
+                        .to_array()
+                        .map(|c| (255.0 * ((c + 1.0) / 2.0).clamp(0.0, 1.0)).round() as u8),
+                    "depth" => {
+                        [(255.0 * (1.0 - 0.85 * (depth[i] - lo) / (hi - lo))).round() as u8; 3]
+                    }
+                    _ => {
+                        let p = (world_from_eye * v3(&position, i).extend(1.0)).xyz();
+                        let cell = (4.0 * p + 0.5).floor();
+                        let odd = (cell.x + cell.y + cell.z).rem_euclid(2.0) == 1.0;
+                        if odd {
+                            dark += 1
+                        } else {
+                            bright += 1
+                        }
+                        let factor = if odd { 0.35 } else { 1.0 };
+                        encode(factor * v3(&linear, i), scene.render.encoding)
+                    }
+                }
+            };
+            assert_eq!(got, expected, "{view} view, pixel {i}");
+        }
+    }
+    // The checker has cells of both kinds on the torus.
+    assert!(
+        dark > 200 && bright > 200,
+        "{dark} dark, {bright} bright pixels"
+    );
+    // The nearest pixel is white, the farthest 15% grey (round(255 * 0.15) = 38).
+    let (rgba, _) = views("depth");
+    let greys: Vec<u8> = drawn.iter().map(|&i| rgba[4 * i]).collect();
+    assert_eq!(greys.iter().max(), Some(&255));
+    assert_eq!(greys.iter().min(), Some(&38));
+}

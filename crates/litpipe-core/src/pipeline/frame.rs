@@ -64,6 +64,36 @@ impl SimdLevel {
         }
     }
 
+    /// The levels a test compares: every level this CPU supports. The levels it cannot run
+    /// are named on stderr (a test cannot check them here), and an environment variable
+    /// `LITPIPE_REQUIRE_SIMD` listing levels by name (`avx2,avx512`) makes a missing one a
+    /// panic, so that a machine meant to test a level cannot skip it silently.
+    #[doc(hidden)]
+    pub fn levels_under_test() -> Vec<SimdLevel> {
+        let (run, skipped): (Vec<_>, Vec<_>) =
+            SimdLevel::ALL.into_iter().partition(|l| l.is_supported());
+        if !skipped.is_empty() {
+            let names: Vec<_> = skipped.iter().map(|l| l.name()).collect();
+            eprintln!(
+                "SIMD levels not tested (this CPU lacks them): {}",
+                names.join(", ")
+            );
+        }
+        if let Ok(required) = std::env::var("LITPIPE_REQUIRE_SIMD") {
+            for name in required.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+                let level = SimdLevel::ALL.into_iter().find(|l| l.name() == name);
+                match level {
+                    None => panic!("LITPIPE_REQUIRE_SIMD names `{name}`, not a SIMD level"),
+                    Some(l) if !l.is_supported() => {
+                        panic!("LITPIPE_REQUIRE_SIMD requires `{name}`, which this CPU cannot run")
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+        run
+    }
+
     /// The best level this CPU supports.
     pub fn detect() -> Self {
         *SimdLevel::ALL

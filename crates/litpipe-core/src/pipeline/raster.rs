@@ -572,7 +572,7 @@ mod tests {
             .map(|t| t.1.iter().filter(|&&id| id != u32::MAX).count())
             .sum();
         assert!(covered > 15000, "{covered} pixels covered");
-        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        for level in SimdLevel::levels_under_test() {
             assert!(
                 raster(level) == scalar,
                 "{level:?} differs from the scalar rasterizer"

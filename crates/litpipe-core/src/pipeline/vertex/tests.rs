@@ -112,7 +112,7 @@ fn positions_on_the_planes_and_at_infinite_or_zero_w_are_the_same_bits_at_every_
     // x = 1: w = 1e38, projected; x = -1: behind the eye.
     assert_eq!((code[2], screen[2].2), (0, (1.0f32 / 1e38).to_bits()));
     assert_ne!(code[3], 0);
-    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+    for level in SimdLevel::levels_under_test() {
         assert_eq!(run(level), (code.clone(), screen.clone()), "{level:?}");
     }
 }
@@ -143,7 +143,7 @@ fn eye_normals_are_the_same_bits_at_every_simd_level() {
         eye_normals(SimdLevel::Scalar, &m, &normals, &mut reference);
         assert_eq!(reference[0], Vec3::ZERO);
         assert!((reference[3].length() - 1.0).abs() < 1e-6);
-        for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        for level in SimdLevel::levels_under_test() {
             let mut out = vec![Vec3::NAN; normals.len()];
             eye_normals(level, &m, &normals, &mut out);
             let bits = |v: &[Vec3]| -> Vec<[u32; 3]> {
@@ -206,7 +206,7 @@ fn positions_are_the_same_bits_at_every_simd_level() {
     assert!(code.iter().filter(|&&c| c != 0).count() > 20);
     assert!(code[0] & super::super::viewport::NEAR != 0);
     assert!((0..code.len()).all(|k| code[k] == 0 || screen[k] == ([0, 0], 0, 0)));
-    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+    for level in SimdLevel::levels_under_test() {
         let got = run(level);
         for (k, p) in positions.iter().enumerate() {
             let (a, b) = (
