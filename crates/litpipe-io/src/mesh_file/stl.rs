@@ -16,29 +16,46 @@ use super::{MeshFile, mesh_error};
 use crate::error::{ErrorKind, LoadError, escaped};
 use litpipe::Mesh;
 use litpipe::glam::Vec3;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::io::Read;
 use std::path::Path;
 
 /// Reads `bytes`, a STL file; `path` names it in messages.
 pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<MeshFile, LoadError> {
-    let declared = declared_triangles(bytes);
-    let corners = match declared {
-        Some(n) if bytes.len() as u64 == binary_size(n) => read_binary(path, bytes, n)?,
-        _ => match ascii_text(bytes) {
-            Some(text) => read_ascii(path, text, declared, bytes.len())?,
-            None => return Err(neither(path, bytes.len(), declared, "it is not text")),
-        },
+    read_from(path, bytes, bytes.len() as u64)
+}
+
+/// Reads a STL file of `len` bytes from `source`; `path` names it in messages. A binary file
+/// is read 50-byte record by record, its corners welded as they come, so that nothing but
+/// the mesh's own arrays (and a table of a third of their size) is held; an ASCII file is
+/// read whole, as text.
+pub(crate) fn read_from(
+    path: &Path,
+    mut source: impl Read,
+    len: u64,
+) -> Result<MeshFile, LoadError> {
+    let io = |e: std::io::Error| LoadError::io(path, &e);
+    let mut head = Vec::with_capacity(84);
+    (&mut source).take(84).read_to_end(&mut head).map_err(io)?;
+    let declared = declared_triangles(&head);
+    let weld = match declared {
+        Some(n) if len == binary_size(n) => read_binary(path, source, n)?,
+        _ => {
+            let mut bytes = head;
+            source.read_to_end(&mut bytes).map_err(io)?;
+            match ascii_text(&bytes) {
+                Some(text) => read_ascii(path, text, declared, bytes.len())?,
+                None => return Err(neither(path, bytes.len(), declared, "it is not text")),
+            }
+        }
     };
-    if corners.is_empty() {
+    if weld.triangles.is_empty() {
         return Err(LoadError::new(
             path,
             ErrorKind::Invalid,
             "the STL file has no facets",
         ));
     }
-    let (positions, triangles) = weld(&corners);
-    let mesh = Mesh::new(positions, triangles).map_err(|e| mesh_error(path, e))?;
+    let mesh = Mesh::new(weld.positions, weld.triangles).map_err(|e| mesh_error(path, e))?;
     Ok(MeshFile::from_mesh(mesh))
 }
 
@@ -77,40 +94,56 @@ fn ascii_text(bytes: &[u8]) -> Option<&str> {
         .then_some(text)
 }
 
-/// The corners of every facet of a binary STL of `n` facets (its size already checked).
-fn read_binary(path: &Path, bytes: &[u8], n: u32) -> Result<Vec<[Vec3; 3]>, LoadError> {
-    let mut corners = Vec::with_capacity(n as usize);
-    for (i, record) in bytes[84..].chunks_exact(50).enumerate() {
-        let f = |k: usize| {
-            let b: [u8; 4] = record[k..k + 4].try_into().unwrap_or([0; 4]);
-            f32::from_le_bytes(b)
-        };
-        let v = |c: usize| Vec3::new(f(12 + 12 * c), f(16 + 12 * c), f(20 + 12 * c));
-        let tri = [v(0), v(1), v(2)];
-        if let Some(c) = tri.iter().position(|p| !p.is_finite()) {
-            let p = tri[c];
-            return Err(LoadError::at_byte(
-                path,
-                84 + 50 * i as u64,
-                ErrorKind::Invalid,
-                format!(
-                    "facet {i}: vertex {c} is not finite: ({}, {}, {})",
-                    p.x, p.y, p.z
-                ),
-            ));
+/// Facets in one read of a binary STL.
+const RECORDS_PER_READ: usize = 4096;
+
+/// Every facet of a binary STL of `n` facets, read from `source` after the 84-byte header
+/// (the file's size already checked), welded.
+fn read_binary(path: &Path, mut source: impl Read, n: u32) -> Result<Weld, LoadError> {
+    let n = n as usize;
+    let mut weld = Weld::new(n);
+    let mut buf = vec![0u8; 50 * RECORDS_PER_READ.min(n)];
+    let mut done = 0;
+    while done < n {
+        let k = RECORDS_PER_READ.min(n - done);
+        let chunk = &mut buf[..50 * k];
+        source
+            .read_exact(chunk)
+            .map_err(|e| LoadError::io(path, &e))?;
+        for (j, record) in chunk.chunks_exact(50).enumerate() {
+            let f = |k: usize| {
+                let b: [u8; 4] = record[k..k + 4].try_into().unwrap_or([0; 4]);
+                f32::from_le_bytes(b)
+            };
+            let v = |c: usize| Vec3::new(f(12 + 12 * c), f(16 + 12 * c), f(20 + 12 * c));
+            let tri = [v(0), v(1), v(2)];
+            if let Some(c) = tri.iter().position(|p| !p.is_finite()) {
+                let i = done + j;
+                let p = tri[c];
+                return Err(LoadError::at_byte(
+                    path,
+                    84 + 50 * i as u64,
+                    ErrorKind::Invalid,
+                    format!(
+                        "facet {i}: vertex {c} is not finite: ({}, {}, {})",
+                        p.x, p.y, p.z
+                    ),
+                ));
+            }
+            weld.push(tri);
         }
-        corners.push(tri);
+        done += k;
     }
-    Ok(corners)
+    Ok(weld)
 }
 
-/// The corners of every facet of an ASCII STL.
+/// Every facet of an ASCII STL, welded.
 fn read_ascii(
     path: &Path,
     text: &str,
     declared: Option<u32>,
     len: usize,
-) -> Result<Vec<[Vec3; 3]>, LoadError> {
+) -> Result<Weld, LoadError> {
     // Words with their 1-based lines.
     let mut words = text
         .lines()
@@ -130,7 +163,7 @@ fn read_ascii(
             ));
         }
     }
-    let mut corners = Vec::new();
+    let mut weld = Weld::new(0);
     // The facet being read: its line and corners so far.
     let mut facet: Option<(usize, Vec<Vec3>)> = None;
     let mut in_loop = false;
@@ -232,7 +265,7 @@ fn read_ascii(
                     return Err(at(line, "\"endfacet\" before \"endloop\"".into()));
                 }
                 match v[..] {
-                    [a, b, c] => corners.push([a, b, c]),
+                    [a, b, c] => weld.push([a, b, c]),
                     _ => {
                         return Err(at(
                             start,
@@ -262,69 +295,88 @@ fn read_ascii(
             "the file ends inside this facet (it is truncated)".into(),
         ));
     }
-    Ok(corners)
+    Ok(weld)
 }
 
-/// A welding key: the bits of a position's three `f32`s (12 bytes, so that a table entry with
-/// its index takes 16).
-#[derive(PartialEq, Eq, Clone, Copy)]
-struct Key([u32; 3]);
-
-impl std::hash::Hash for Key {
-    /// Two multiply-folds over the 96 bits, which spread them over the low and high bits that
-    /// hashbrown's buckets and tags use; written as one `u64`.
-    fn hash<H: Hasher>(&self, state: &mut H) {
-        let fold = |a: u64, b: u64| {
-            let m = u128::from(a) * u128::from(b);
-            (m as u64) ^ ((m >> 64) as u64)
-        };
-        let [x, y, z] = self.0;
-        let lo = u64::from(x) | u64::from(y) << 32;
-        state.write_u64(fold(
-            lo ^ 0x243f_6a88_85a3_08d3,
-            u64::from(z) ^ 0x1319_8a2e_0370_7344,
-        ));
-    }
+/// Welds identical corners as facets come: one vertex per distinct position, numbered in
+/// order of first use, found through an open-addressing table of vertex numbers (4 bytes a
+/// slot, at most half full), keyed by the bits of the position they name.
+struct Weld {
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    /// `vertex + 1` per slot, or 0 for an empty one; its length is a power of two.
+    table: Vec<u32>,
 }
 
-/// The hasher of [`Key`]s, which hash themselves: it keeps the one `u64` written.
-#[derive(Default)]
-struct KeyHasher(u64);
+/// The bits a corner is welded by: `-0.0` as `0.0`.
+fn key(p: Vec3) -> [u32; 3] {
+    let bits = |x: f32| if x == 0.0 { 0 } else { x.to_bits() };
+    [bits(p.x), bits(p.y), bits(p.z)]
+}
 
-impl Hasher for KeyHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        // Not used by `Key`; a plain FNV-1a for anything else.
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+/// Two multiply-folds over the 96 bits of a key, which spread them over the low bits.
+fn hash([x, y, z]: [u32; 3]) -> usize {
+    let fold = |a: u64, b: u64| {
+        let m = u128::from(a) * u128::from(b);
+        (m as u64) ^ ((m >> 64) as u64)
+    };
+    let lo = u64::from(x) | u64::from(y) << 32;
+    fold(
+        lo ^ 0x243f_6a88_85a3_08d3,
+        u64::from(z) ^ 0x1319_8a2e_0370_7344,
+    ) as usize
+}
+
+impl Weld {
+    /// For about `facets` facets (a closed mesh has about half as many vertices).
+    fn new(facets: usize) -> Weld {
+        Weld {
+            positions: Vec::with_capacity(facets / 2 + 16),
+            triangles: Vec::with_capacity(facets),
+            table: vec![0; (facets + 16).next_power_of_two()],
         }
     }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = v;
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
 
-/// Welds identical corners: one vertex per distinct position, numbered in order of first use.
-fn weld(corners: &[[Vec3; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let bits = |x: f32| if x == 0.0 { 0 } else { x.to_bits() };
-    let mut index: HashMap<Key, u32, BuildHasherDefault<KeyHasher>> =
-        HashMap::with_capacity_and_hasher(corners.len() / 2 + 16, Default::default());
-    let mut positions = Vec::with_capacity(corners.len() / 2 + 16);
-    let triangles = corners
-        .iter()
-        .map(|tri| {
-            tri.map(|p| {
-                let key = Key([bits(p.x), bits(p.y), bits(p.z)]);
-                *index.entry(key).or_insert_with(|| {
-                    positions.push(p + Vec3::ZERO);
-                    (positions.len() - 1) as u32
-                })
-            })
-        })
-        .collect();
-    (positions, triangles)
+    fn push(&mut self, tri: [Vec3; 3]) {
+        let t = tri.map(|p| self.vertex(p));
+        self.triangles.push(t);
+    }
+
+    /// The number of the vertex at `p`, added if new.
+    fn vertex(&mut self, p: Vec3) -> u32 {
+        let k = key(p);
+        let mask = self.table.len() - 1;
+        let mut slot = hash(k) & mask;
+        loop {
+            match self.table[slot] {
+                0 => break,
+                v if key(self.positions[v as usize - 1]) == k => return v - 1,
+                _ => slot = (slot + 1) & mask,
+            }
+        }
+        let v = self.positions.len() as u32;
+        // `+ 0.0` makes `-0.0` the `0.0` it is welded with.
+        self.positions.push(p + Vec3::ZERO);
+        self.table[slot] = v + 1;
+        if 2 * self.positions.len() > self.table.len() {
+            self.grow();
+        }
+        v
+    }
+
+    /// Doubles the table.
+    fn grow(&mut self) {
+        let table = vec![0; 2 * self.table.len()];
+        let mask = table.len() - 1;
+        self.table = table;
+        for (v, p) in self.positions.iter().enumerate() {
+            let mut slot = hash(key(*p)) & mask;
+            while self.table[slot] != 0 {
+                slot = (slot + 1) & mask;
+            }
+            self.table[slot] = v as u32 + 1;
+        }
+    }
 }
 
 #[cfg(test)]
