@@ -196,15 +196,15 @@ pub(crate) fn read(path: &Path, bytes: &[u8], files: &dyn Files) -> Result<MeshF
     // so that the same mesh renders the same from every format; glTF's own default material
     // (white, fully metallic and rough) would make such files look unlike the others.
     let default_id = u32::MAX;
-    let mut mesh = assemble(&ctx, &draws, &plans, &buffers, default_id)?;
+    let mesh = assemble(&ctx, &draws, &plans, &buffers, default_id)?;
     // No ids: every triangle takes material 0, or the default when there is none.
-    let all = |id: u32| mesh.material_ids.iter().all(|&i| i == id);
-    if all(0) || (materials.is_empty() && all(default_id)) {
-        mesh.material_ids.clear();
-    }
+    let material_ids = match mesh.material_ids.uniform() {
+        Some(id) if id == 0 || (materials.is_empty() && id == default_id) => Vec::new(),
+        _ => mesh.material_ids.into_vec(),
+    };
     Ok(MeshFile {
         mesh: mesh.mesh,
-        material_ids: mesh.material_ids,
+        material_ids,
         materials,
         warnings,
     })

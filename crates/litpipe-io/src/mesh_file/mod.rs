@@ -297,6 +297,48 @@ impl MeshFile {
     }
 }
 
+/// One material id per triangle as a reader collects them: a single number while every
+/// triangle so far has the same id (most files), so that no array is made for them then.
+#[derive(Debug, Default)]
+pub(crate) struct MaterialIds {
+    /// Every triangle's id, or empty while they are all `first`.
+    ids: Vec<u32>,
+    first: Option<u32>,
+    len: usize,
+}
+
+impl MaterialIds {
+    /// Gives triangles `self.len()..len` material `id`.
+    pub(crate) fn resize(&mut self, len: usize, id: u32) {
+        if len <= self.len {
+            return;
+        }
+        if self.ids.is_empty() {
+            match *self.first.get_or_insert(id) {
+                f if f == id => {}
+                f => self.ids = vec![f; self.len],
+            }
+        }
+        if !self.ids.is_empty() {
+            self.ids.resize(len, id);
+        }
+        self.len = len;
+    }
+
+    /// The id every triangle has, if they all have the same (and there is one).
+    pub(crate) fn uniform(&self) -> Option<u32> {
+        self.first.filter(|_| self.ids.is_empty())
+    }
+
+    /// Every triangle's id.
+    pub(crate) fn into_vec(self) -> Vec<u32> {
+        match self.uniform() {
+            Some(id) => vec![id; self.len],
+            None => self.ids,
+        }
+    }
+}
+
 /// `LoadError` for a [`litpipe::MeshError`] found after reading (no position known).
 pub(crate) fn mesh_error(path: &Path, e: litpipe::MeshError) -> LoadError {
     LoadError::new(path, ErrorKind::Invalid, e.to_string())

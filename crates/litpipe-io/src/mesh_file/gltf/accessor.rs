@@ -266,6 +266,41 @@ impl Layout {
         }
         Ok(out)
     }
+
+    /// Calls `f` on every element of [`Layout::read`], in order, with its index: a dense
+    /// accessor is decoded straight from its buffer, without a copy of its elements; a sparse
+    /// one is read whole first. Stops at `f`'s first error.
+    pub fn for_each<T: Copy, const N: usize>(
+        &self,
+        ctx: &Ctx,
+        buffers: &[&[u8]],
+        decode: Decode<T>,
+        zero: T,
+        mut f: impl FnMut(usize, [T; N]) -> Result<(), LoadError>,
+    ) -> Result<(), LoadError> {
+        if self.sparse.is_some() {
+            let all = self.read::<T, N>(ctx, buffers, decode, zero)?;
+            return all.into_iter().enumerate().try_for_each(|(k, v)| f(k, v));
+        }
+        let size = self.component_type.size();
+        let element = self.components * size;
+        let n = N.min(self.components);
+        match self.dense {
+            Some(span) => {
+                let data = region(ctx, buffers, span, self.count, element)?;
+                for k in 0..self.count {
+                    let bytes = &data[k * span.stride..k * span.stride + element];
+                    let mut value = [zero; N];
+                    for (c, o) in value.iter_mut().take(n).enumerate() {
+                        *o = decode(&bytes[c * size..]);
+                    }
+                    f(k, value)?;
+                }
+            }
+            None => (0..self.count).try_for_each(|k| f(k, [zero; N]))?,
+        }
+        Ok(())
+    }
 }
 
 /// The bytes of `count` elements of `element` bytes at `span`, as one slice that starts at

@@ -288,7 +288,7 @@ pub(super) fn plan(
 /// The merged mesh and its triangles' material ids.
 pub(super) struct Assembled {
     pub mesh: Mesh,
-    pub material_ids: Vec<u32>,
+    pub material_ids: crate::mesh_file::MaterialIds,
 }
 
 /// Reads every planned primitive and merges them.
@@ -302,106 +302,149 @@ pub(super) fn assemble(
     let any_normals = plans.iter().any(|p| p.normals.is_some());
     let any_colors = plans.iter().any(|p| p.colors.is_some());
     let any_uvs = plans.iter().any(|p| p.uvs.is_some());
-    let mut positions: Vec<Vec3> = Vec::new();
-    let mut normals: Vec<Vec3> = Vec::new();
-    let mut colors: Vec<Vec3> = Vec::new();
-    let mut uvs: Vec<Vec2> = Vec::new();
-    let mut triangles: Vec<[u32; 3]> = Vec::new();
-    let mut material_ids: Vec<u32> = Vec::new();
+    // The arrays are made at their final size (as far as the bytes present can fill them: a
+    // vertex or a triangle takes at least one byte, but for instancing and sparse zeros), so
+    // that growing them copies nothing.
+    let bytes: usize = buffers.iter().map(|b| b.len()).sum();
+    let n_vertices = plans.iter().map(|p| p.positions.count).sum::<usize>();
+    let n_vertices = n_vertices.min(bytes);
+    let n_triangles = plans.iter().map(Plan::triangles).sum::<usize>().min(bytes);
+    let with = |any: bool| Vec::with_capacity(if any { n_vertices } else { 0 });
+    let mut positions: Vec<Vec3> = Vec::with_capacity(n_vertices);
+    let mut normals: Vec<Vec3> = with(any_normals);
+    let mut colors: Vec<Vec3> = with(any_colors);
+    let mut uvs: Vec<Vec2> = Vec::with_capacity(if any_uvs { n_vertices } else { 0 });
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(n_triangles);
+    let mut material_ids = crate::mesh_file::MaterialIds::default();
     for plan in plans {
         let world = draws[plan.draw].world;
         let me = plan.name();
         let base = positions.len() as u32;
         let floats = |l: &Layout| float_decoder(l.component_type, l.normalized);
 
+        // Each accessor is decoded straight into the mesh's arrays.
         let p = &plan.positions;
-        let raw: Vec<[f32; 3]> = p.read(ctx, buffers, floats(p), 0.0)?;
-        if let Some(k) = raw.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
-            let v = raw[k];
+        let start = positions.len();
+        let mut bad = None;
+        p.for_each(ctx, buffers, floats(p), 0.0, |k, v: [f32; 3]| {
+            if bad.is_none() && !v.iter().all(|x| x.is_finite()) {
+                bad = Some((k, v));
+            }
+            positions.push(world.transform_point3(Vec3::from_array(v)));
+            Ok(())
+        })?;
+        if let Some((k, v)) = bad {
             return Err(ctx.invalid(format!(
                 "accessors[{}] (POSITION of {me}): element {k} is not finite ({}, {}, {})",
                 p.index, v[0], v[1], v[2]
             )));
         }
-        let start = positions.len();
-        positions.extend(
-            raw.iter()
-                .map(|&v| world.transform_point3(Vec3::from_array(v))),
-        );
-        let count = raw.len();
-        drop(raw);
+        let count = positions.len() - start;
 
-        // Corners and triangles, wound counter-clockwise in the world.
-        let corners: Vec<u32> = match &plan.indices {
-            Some(l) => {
-                let decode = index_decoder(l.component_type).unwrap_or(|_| u32::MAX);
-                let idx: Vec<[u32; 1]> = l.read(ctx, buffers, decode, 0)?;
-                let mut out = Vec::with_capacity(idx.len());
-                for (k, [i]) in idx.into_iter().enumerate() {
-                    if i as usize >= count {
-                        return Err(ctx.invalid(format!(
-                            "{me}: index {i} (at position {k} of accessors[{}]) is out of range: \
-                             the primitive has {count} vertices",
-                            l.index
-                        )));
-                    }
-                    out.push(i);
-                }
-                out
-            }
-            None => (0..count as u32).collect(),
-        };
+        // Triangles, wound counter-clockwise in the world.
         let mirrored = Mat3::from_mat4(world).determinant() < 0.0;
         let first_triangle = triangles.len();
         let mut push = |a: u32, b: u32, c: u32| {
             let t = if mirrored { [a, c, b] } else { [a, b, c] };
             triangles.push(t.map(|i| i + base));
         };
-        match plan.mode {
-            Mode::TriangleStrip => {
-                // glTF: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}); the degenerate ones
-                // that join strips are dropped.
-                for i in 0..corners.len().saturating_sub(2) {
-                    let (a, b, c) = (corners[i], corners[i + 1 + i % 2], corners[i + 2 - i % 2]);
-                    if a != b && b != c && a != c {
-                        push(a, b, c);
+        let out_of_range = |k: usize, i: u32, l: &Layout| {
+            ctx.invalid(format!(
+                "{me}: index {i} (at position {k} of accessors[{}]) is out of range: \
+                 the primitive has {count} vertices",
+                l.index
+            ))
+        };
+        match (&plan.indices, plan.mode) {
+            (Some(l), Mode::Triangles) => {
+                // Corners three by three, checked as they come.
+                let decode = index_decoder(l.component_type).unwrap_or(|_| u32::MAX);
+                let (mut tri, mut n) = ([0u32; 3], 0);
+                l.for_each(ctx, buffers, decode, 0, |k, [i]: [u32; 1]| {
+                    if i as usize >= count {
+                        return Err(out_of_range(k, i, l));
                     }
+                    tri[n] = i;
+                    n += 1;
+                    if n == 3 {
+                        push(tri[0], tri[1], tri[2]);
+                        n = 0;
+                    }
+                    Ok(())
+                })?;
+            }
+            (None, Mode::Triangles) => {
+                for t in 0..count / 3 {
+                    let a = 3 * t as u32;
+                    push(a, a + 1, a + 2);
                 }
             }
-            Mode::TriangleFan => {
-                // glTF: triangle i is (v_{i+1}, v_{i+2}, v_0).
-                for i in 0..corners.len().saturating_sub(2) {
-                    let (a, b, c) = (corners[i + 1], corners[i + 2], corners[0]);
-                    if a != b && b != c && a != c {
-                        push(a, b, c);
+            (indices, mode) => {
+                let corners: Vec<u32> = match indices {
+                    Some(l) => {
+                        let decode = index_decoder(l.component_type).unwrap_or(|_| u32::MAX);
+                        let mut out = Vec::with_capacity(l.count);
+                        l.for_each(ctx, buffers, decode, 0, |k, [i]: [u32; 1]| {
+                            if i as usize >= count {
+                                return Err(out_of_range(k, i, l));
+                            }
+                            out.push(i);
+                            Ok(())
+                        })?;
+                        out
                     }
-                }
-            }
-            _ => {
-                for t in corners.chunks_exact(3) {
-                    push(t[0], t[1], t[2]);
+                    None => (0..count as u32).collect(),
+                };
+                match mode {
+                    Mode::TriangleStrip => {
+                        // glTF: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}); the degenerate
+                        // ones that join strips are dropped.
+                        for i in 0..corners.len().saturating_sub(2) {
+                            let (a, b, c) =
+                                (corners[i], corners[i + 1 + i % 2], corners[i + 2 - i % 2]);
+                            if a != b && b != c && a != c {
+                                push(a, b, c);
+                            }
+                        }
+                    }
+                    Mode::TriangleFan => {
+                        // glTF: triangle i is (v_{i+1}, v_{i+2}, v_0).
+                        for i in 0..corners.len().saturating_sub(2) {
+                            let (a, b, c) = (corners[i + 1], corners[i + 2], corners[0]);
+                            if a != b && b != c && a != c {
+                                push(a, b, c);
+                            }
+                        }
+                    }
+                    _ => {
+                        for t in corners.chunks_exact(3) {
+                            push(t[0], t[1], t[2]);
+                        }
+                    }
                 }
             }
         }
-        drop(corners);
         let id = plan.material.unwrap_or(default_id);
         material_ids.resize(triangles.len(), id);
 
         if any_normals {
             match &plan.normals {
                 Some(l) => {
-                    let raw: Vec<[f32; 3]> = l.read(ctx, buffers, floats(l), 0.0)?;
-                    if let Some(k) = raw.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+                    let m = normal_matrix(world);
+                    let mut bad = None;
+                    l.for_each(ctx, buffers, floats(l), 0.0, |k, n: [f32; 3]| {
+                        if bad.is_none() && !n.iter().all(|x| x.is_finite()) {
+                            bad = Some(k);
+                        }
+                        normals.push((m * Vec3::from_array(n)).normalize_or_zero());
+                        Ok(())
+                    })?;
+                    if let Some(k) = bad {
                         return Err(ctx.invalid(format!(
                             "accessors[{}] (NORMAL of {me}): element {k} is not finite",
                             l.index
                         )));
                     }
-                    let m = normal_matrix(world);
-                    normals.extend(
-                        raw.into_iter()
-                            .map(|n| (m * Vec3::from_array(n)).normalize_or_zero()),
-                    );
                 }
                 None => {
                     // Face-averaged (the lecture's mean of the unit face normals).
@@ -418,19 +461,19 @@ pub(super) fn assemble(
         }
         if any_colors {
             match &plan.colors {
-                Some(l) => {
-                    let raw: Vec<[f32; 3]> = l.read(ctx, buffers, floats(l), 0.0)?;
-                    colors.extend(raw.into_iter().map(Vec3::from_array));
-                }
+                Some(l) => l.for_each(ctx, buffers, floats(l), 0.0, |_, c: [f32; 3]| {
+                    colors.push(Vec3::from_array(c));
+                    Ok(())
+                })?,
                 None => colors.resize(positions.len(), Vec3::ONE),
             }
         }
         if any_uvs {
             match &plan.uvs {
-                Some(l) => {
-                    let raw: Vec<[f32; 2]> = l.read(ctx, buffers, floats(l), 0.0)?;
-                    uvs.extend(raw.into_iter().map(|[u, v]| Vec2::new(u, 1.0 - v)));
-                }
+                Some(l) => l.for_each(ctx, buffers, floats(l), 0.0, |_, [u, v]: [f32; 2]| {
+                    uvs.push(Vec2::new(u, 1.0 - v));
+                    Ok(())
+                })?,
                 None => uvs.resize(positions.len(), Vec2::ZERO),
             }
         }
