@@ -5,7 +5,7 @@
 //!
 //! Every reader takes the file's bytes and a [`Files`] to open the files it names (an OBJ's
 //! `.mtl`, a glTF's buffers and images), so that the same code reads from disk, from memory
-//! (the browser page, the service) and from a fuzzer; [`load_file`] streams STL files
+//! (the browser page, the service) and from a fuzzer; [`load_file`] streams STL and OBJ files
 //! from disk through the same readers instead, so that their bytes are not held beside the
 //! mesh they make. Bad bytes are an error naming the file and the line (text formats) or byte
 //! offset (binary ones); a reader never trusts a count in a header further than the bytes
@@ -163,7 +163,7 @@ impl Files for NoFiles {
 
 /// Reads the mesh file at `path`, by its extension, with the files it names beside it.
 ///
-/// STL files are read as they stream from disk, so that the bytes of the file are not
+/// STL and OBJ files are read as they stream from disk, so that the bytes of the file are not
 /// held beside the mesh they make; the other formats are read whole first.
 pub fn load_file(path: &Path) -> Result<MeshFile, LoadError> {
     let format = Format::of_path(path).ok_or_else(|| unsupported(path))?;
@@ -175,6 +175,7 @@ pub fn load_file(path: &Path) -> Result<MeshFile, LoadError> {
             let len = file.metadata().map_err(io)?.len();
             stl::read_from(path, file, len)
         }
+        Format::Obj => obj::read_file(path, &Dir(dir)),
         _ => {
             let bytes = std::fs::read(path).map_err(io)?;
             read(format, path, &bytes, &Dir(dir))

@@ -2,6 +2,9 @@
 //! triangulated as fans, `v x y z r g b` colours, `vn` normals and `vt` texture coordinates
 //! are kept where every face has them, every group and object is merged into one mesh, and
 //! each `usemtl` group's triangles carry its material's id.
+//!
+//! Most files are read by [`fast`], in one streaming pass that builds the mesh as tobj and the
+//! merge below would; a file it does not take (or an error) is read again the general way.
 
 use super::{FileMaterial, Files, MeshFile, TextureRef, mesh_error};
 use crate::error::{ErrorKind, LoadError, escaped};
@@ -11,20 +14,49 @@ use litpipe::scene::Material;
 use std::cell::RefCell;
 use std::path::Path;
 
+mod fast;
+
 /// Reads a Wavefront OBJ file's mesh (without its materials).
 pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
-    let source = std::fs::read(path).map_err(|e| LoadError::io(path, &e))?;
-    read(path, &source, &super::NoFiles).map(|f| f.mesh)
+    read_file(path, &super::NoFiles).map(|f| f.mesh)
 }
 
 /// Parses OBJ `text`'s mesh, without materials; `path` names it in errors.
 pub fn parse_obj(path: &Path, text: &str) -> Result<Mesh, LoadError> {
+    if let Some(f) = fast::read(path, text.as_bytes(), &super::NoFiles)? {
+        return Ok(f.mesh);
+    }
     check_obj_lines(path, text)?;
     parse(path, text, &super::NoFiles, &mut Vec::new()).map(|f| f.mesh)
 }
 
+/// Reads the OBJ file at `path`, with the material libraries `files` opens: streamed from
+/// disk through [`fast::read`], or, for a file it does not take, read whole by [`read`].
+pub(crate) fn read_file(path: &Path, files: &dyn Files) -> Result<MeshFile, LoadError> {
+    let io = |e: std::io::Error| LoadError::io(path, &e);
+    let file = std::fs::File::open(path).map_err(io)?;
+    if let Some(f) = fast::read(
+        path,
+        std::io::BufReader::with_capacity(1 << 16, file),
+        files,
+    )? {
+        return Ok(f);
+    }
+    let source = std::fs::read(path).map_err(io)?;
+    read_general(path, &source, files)
+}
+
 /// Reads `source`, an OBJ file, with the material libraries `files` opens.
 pub(crate) fn read(path: &Path, source: &[u8], files: &dyn Files) -> Result<MeshFile, LoadError> {
+    match fast::read(path, source, files)? {
+        Some(f) => Ok(f),
+        None => read_general(path, source, files),
+    }
+}
+
+/// [`read`] through tobj, for every file: the whole text checked line by line first (to place
+/// a bad index), then parsed by tobj, then merged.
+fn read_general(path: &Path, source: &[u8], files: &dyn Files) -> Result<MeshFile, LoadError> {
     // Checked as UTF-8 first: most files are, and `from_utf8_lossy` takes seven times as long
     // to find that out.
     let text = match std::str::from_utf8(source) {
@@ -36,48 +68,61 @@ pub(crate) fn read(path: &Path, source: &[u8], files: &dyn Files) -> Result<Mesh
     parse(path, &text, files, &mut warnings)
 }
 
+/// The options tobj reads with: what [`fast`] does too.
+const OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
+    triangulate: true,
+    single_index: true,
+    ignore_points: true,
+    ignore_lines: true,
+};
+
+/// Loads the material library `lib` that `path` names, through `files`, as tobj's material
+/// loader: what goes wrong is pushed onto `problems` as a warning.
+fn load_library(
+    path: &Path,
+    lib: &Path,
+    files: &dyn Files,
+    problems: &RefCell<Vec<String>>,
+) -> tobj::MTLLoadResult {
+    let name = lib.to_string_lossy();
+    let shown = files.path(&name);
+    match files.read(&name) {
+        Ok(bytes) => match mtl_colours(&bytes) {
+            Ok(mtl) => tobj::load_mtl_buf(&mut mtl.as_ref()).inspect_err(|e| {
+                problems.borrow_mut().push(format!(
+                    "{}: {e}; its materials are replaced by the default material",
+                    shown.display()
+                ))
+            }),
+            Err((line, message)) => {
+                problems.borrow_mut().push(format!(
+                    "{}:{line}: {message}; its materials are replaced by the default material",
+                    shown.display()
+                ));
+                Err(tobj::LoadError::MaterialParseError)
+            }
+        },
+        Err(e) => {
+            problems.borrow_mut().push(format!(
+                "{}: material library {} ({}); using the default material",
+                path.display(),
+                escaped(&format!("\"{}\"", shown.display())),
+                LoadError::io(&shown, &e).message
+            ));
+            Err(tobj::LoadError::OpenFileFailed)
+        }
+    }
+}
+
 fn parse(
     path: &Path,
     text: &str,
     files: &dyn Files,
     warnings: &mut Vec<String>,
 ) -> Result<MeshFile, LoadError> {
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
     let problems: RefCell<Vec<String>> = RefCell::new(Vec::new());
-    let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |lib| {
-        let name = lib.to_string_lossy();
-        let shown = files.path(&name);
-        match files.read(&name) {
-            Ok(bytes) => match mtl_colours(&bytes) {
-                Ok(mtl) => tobj::load_mtl_buf(&mut mtl.as_ref()).inspect_err(|e| {
-                    problems.borrow_mut().push(format!(
-                        "{}: {e}; its materials are replaced by the default material",
-                        shown.display()
-                    ))
-                }),
-                Err((line, message)) => {
-                    problems.borrow_mut().push(format!(
-                        "{}:{line}: {message}; its materials are replaced by the default material",
-                        shown.display()
-                    ));
-                    Err(tobj::LoadError::MaterialParseError)
-                }
-            },
-            Err(e) => {
-                problems.borrow_mut().push(format!(
-                    "{}: material library {} ({}); using the default material",
-                    path.display(),
-                    escaped(&format!("\"{}\"", shown.display())),
-                    LoadError::io(&shown, &e).message
-                ));
-                Err(tobj::LoadError::OpenFileFailed)
-            }
-        }
+    let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &OPTIONS, |lib| {
+        load_library(path, lib, files, &problems)
     })
     .map_err(|e| {
         locate_bad_value(path, text).unwrap_or_else(|| {
@@ -628,5 +673,114 @@ mod tests {
         std::fs::write(&file, &bytes).unwrap();
         let e = load_obj(&file).unwrap_err().to_string();
         assert!(e.contains(":6:7: face index"), "{e}");
+    }
+
+    /// The fast path's result, and the general one's, which must agree where the fast path
+    /// takes the file.
+    fn both(obj: &str, files: &dyn Files) -> Option<(MeshFile, MeshFile)> {
+        let path = Path::new("t.obj");
+        let fast = fast::read(path, obj.as_bytes(), files).expect("no I/O error in memory")?;
+        let general = read_general(path, obj.as_bytes(), files)
+            .unwrap_or_else(|e| panic!("the fast path took a file the general one refuses: {e}"));
+        Some((fast, general))
+    }
+
+    fn assert_same(a: &MeshFile, b: &MeshFile, obj: &str) {
+        assert_eq!(a.mesh, b.mesh, "{obj}");
+        assert_eq!(a.material_ids, b.material_ids, "{obj}");
+        assert_eq!(a.materials, b.materials, "{obj}");
+        assert_eq!(a.warnings, b.warnings, "{obj}");
+    }
+
+    const MTL: &str = "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+
+    #[test]
+    fn the_fast_path_takes_common_files_and_agrees() {
+        let obj = "# made by hand\nmtllib m.mtl\no a\nv 0 0 0 1 0 0\nv 1 0 0 0 1 0\n\
+                   v 1 1 0 0 0 1\nv 0 1 0 1 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\n\
+                   usemtl red\nf 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/2/1\r\ng b\n\
+                   usemtl blue\nf -4/-3/-1 -2/-1/-1 -1/-2/-1\nusemtl nothing\ns 1\n\
+                   f 1/1/1 2/2/1 3/3/1 4/1/1\n";
+        let (a, b) = both(obj, &OneMtl(MTL)).expect("the fast path takes it");
+        assert_same(&a, &b, obj);
+        assert_eq!(a.mesh.triangles().len(), 5);
+        assert!(a.mesh.has_normals() && a.mesh.has_colors() && !a.mesh.uvs().is_empty());
+        assert_eq!(a.material_ids, [0, 0, 1, u32::MAX, u32::MAX]);
+        // Without a texture coordinate on one corner, none are kept; a missing library is a
+        // warning on both paths.
+        let obj = "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3\n";
+        let (a, b) = both(obj, &super::super::NoFiles).expect("the fast path takes it");
+        assert_same(&a, &b, obj);
+        assert!(a.mesh.uvs().is_empty() && a.warnings.len() == 1);
+    }
+
+    #[test]
+    fn the_fast_path_leaves_what_it_does_not_take() {
+        for obj in [
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0 # c\nf 1 2 3\n",
+            "v 0 0 0 2\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0 1 1 1\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\n",
+        ] {
+            assert!(
+                fast::read(Path::new("t.obj"), obj.as_bytes(), &super::super::NoFiles)
+                    .unwrap()
+                    .is_none(),
+                "{obj}"
+            );
+        }
+        let latin1 = b"# caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        assert!(
+            fast::read(Path::new("t.obj"), &latin1[..], &super::super::NoFiles)
+                .unwrap()
+                .is_none()
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+        #[test]
+        fn the_fast_path_agrees_with_tobj(
+            prefix in 0..3usize,
+            lines in proptest::collection::vec(
+                proptest::prop_oneof![
+                    // Lines the fast path takes (where the indices are in range)...
+                    12 => proptest::sample::select(vec![
+                        "v 0 0 0", "v 1 0 0", "v 1 1 0.5", "v -1 2 3", "vt 0 0", "vt 1 0.5",
+                        "vt 0.2 0.3 0", "vn 0 0 1", "vn 1 0 0", "vn 0 0 0", "f 1 2 3",
+                        "f -1 -2 -3", "f 1/1 2/2 3/1", "f 1//1 2//1 3//2",
+                        "f 1/1/1 2/2/1 3/1/2 4/2/2", "f 1 2 3 4 5", "f 3 2 1", "f 1/1 2 3",
+                        "f 2/1/1 3/1/1 4/1/1", "f +1 2 3", "f 2 3 4", "f 1/2 3/1 2/2",
+                        "g a", "o b", "g", "usemtl red", "usemtl blue", "usemtl missing",
+                        " usemtl red", "mtllib m.mtl", "# comment", "#v 1 2 3", "", "   ",
+                        "s 1", "p 1", "\r",
+                    ]),
+                    // ... and lines it leaves to the general path.
+                    1 => proptest::sample::select(vec![
+                        "v 0 0 1 1 0 0", "v 1 2 3 4", "v 1 2", "v 1e39 0 0", "vt 1",
+                        "f 1/2/3/4 2 3", "f 1 2", "f 0 1 2", "f 1 2 3 # c", "usemtl", "l 1 2",
+                    ]),
+                ],
+                0..30,
+            ),
+            crlf in proptest::bool::ANY,
+        ) {
+            // Vertices, texture coordinates and normals first (coloured or not), so that most
+            // faces are in range.
+            let head = [
+                "",
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nvt 0 0\nvt 1 1\nvn 0 0 1\nvn 0 1 0\n",
+                "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 1 1 0 1 1 1\nvt 0 0\nvn 0 0 1\n",
+            ][prefix];
+            let obj = head.to_string() + &lines.join(if crlf { "\r\n" } else { "\n" });
+            if let Some((a, b)) = both(&obj, &OneMtl(MTL)) {
+                assert_same(&a, &b, &obj);
+            }
+        }
     }
 }
