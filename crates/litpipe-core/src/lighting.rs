@@ -10,9 +10,14 @@
 //! the lights (slide 17), plus an emission term and spot lights as in OpenGL:
 //!
 //! ```text
-//! I_C = E_C + ka Oa_C Ia_C
-//!     + sum_i f_att_i spot_i ( kd Od_C Id_iC max(0, N . L_i) + ks Os_C Is_iC max(0, R_i . V)^n )
+//! I_C = E_C + ka Oa_C C_C Ia_C
+//!     + sum_i f_att_i spot_i ( kd Od_C C_C Id_iC max(0, N . L_i) + ks Os_C Is_iC max(0, R_i . V)^n )
 //! ```
+//!
+//! where `C` is the surface's colour at the point: the mesh's vertex colour (interpolated, or
+//! the mean of a triangle's three for flat shading), which multiplies `Oa` and `Od` and not
+//! `Os`; a mesh without vertex colours has no `C` at all (see [`Tint`]: `()` leaves `Oa` and
+//! `Od` as they are, at no cost).
 //!
 //! Names, all in eye space (after the model-view transform, slide 22), all unit vectors:
 //! `n` the surface normal, `l` towards the light, `v` towards the eye, `r = 2 n (n . l) - l` the
@@ -174,8 +179,24 @@ pub fn illuminate_sample(
     model: &LightingModel,
     chosen: Option<usize>,
 ) -> Sample {
+    illuminate_sample_tinted(p, n, material, (), ambient, lights, model, chosen)
+}
+
+/// [`illuminate_sample`] with surface colour `color` multiplying `Oa` and `Od`.
+#[inline]
+#[allow(clippy::too_many_arguments)] // The equation's inputs, as `illuminate_lanes` takes them.
+pub fn illuminate_sample_tinted(
+    p: Vec3,
+    n: Vec3,
+    material: &Material,
+    color: impl Tint<f32>,
+    ambient: Vec3,
+    lights: &[EyeLight],
+    model: &LightingModel,
+    chosen: Option<usize>,
+) -> Sample {
     let mut light = Vec3::ZERO;
-    let terms = illuminate_with(p, n, material, ambient, lights, model, |i, d, s| {
+    let terms = illuminate_tinted(p, n, material, color, ambient, lights, model, |i, d, s| {
         if Some(i) == chosen {
             light = d + s;
         }
@@ -193,6 +214,35 @@ pub fn attenuation(abc: [f32; 3], d: f32) -> f32 {
 #[inline]
 pub fn reflect(n: Vec3, l: Vec3) -> Vec3 {
     2.0 * n.dot(l) * n - l
+}
+
+/// The surface colour `C` that multiplies `Oa` and `Od` in [`illuminate_lanes`]: `()` for a
+/// surface without one (the identity, which compiles to nothing), a colour per lane (`V3<R>`,
+/// or `Vec3` for one lane) for a mesh with vertex colours.
+pub trait Tint<R: Real>: Copy {
+    /// `o` times this colour, channel by channel.
+    fn tint(self, o: V3<R>) -> V3<R>;
+}
+
+impl<R: Real> Tint<R> for () {
+    #[inline(always)]
+    fn tint(self, o: V3<R>) -> V3<R> {
+        o
+    }
+}
+
+impl<R: Real> Tint<R> for V3<R> {
+    #[inline(always)]
+    fn tint(self, o: V3<R>) -> V3<R> {
+        o * self
+    }
+}
+
+impl Tint<f32> for Vec3 {
+    #[inline(always)]
+    fn tint(self, o: V3<f32>) -> V3<f32> {
+        o * V3::from(self)
+    }
 }
 
 /// A material with one value per lane (see [`crate::lanes`]).
@@ -253,19 +303,23 @@ impl<R: Real> LaneTerms<R> {
     }
 }
 
-/// The equation, for one point per lane: eye-space points `p` with unit normals `n`.
+/// The equation, for one point per lane: eye-space points `p` with unit normals `n` and
+/// surface colour `color` (`()` for none, see [`Tint`]).
 ///
 /// This is the one implementation; [`illuminate_with`] is it with one lane. Branches are
 /// written as per-lane selections so that every lane does the same operations; the only
 /// branches skip, for a whole group, work whose result is exactly zero in every lane (a light
 /// that lights none of them, `pow` where every lane's base is 0), so a lane's result never
-/// depends on its neighbours. Colours are finite and non-negative, as `validate` ensures.
+/// depends on its neighbours. Material and light colours are finite and non-negative, as
+/// `validate` ensures; vertex colours are finite (`Mesh`).
 /// `per_light(i, diffuse, specular)` receives each light's two terms after attenuation.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // The equation's inputs, each named as the slide names it.
 pub fn illuminate_lanes<R: Real>(
     p: V3<R>,
     n: V3<R>,
     m: &LaneMaterial<R>,
+    color: impl Tint<R>,
     ambient: Vec3,
     lights: &[EyeLight],
     model: &LightingModel,
@@ -280,11 +334,14 @@ pub fn illuminate_lanes<R: Real>(
     };
 
     let n_dot_v = n.dot(v);
+    // The surface's ambient and diffuse colours: Oa C and Od C (C the vertex colour).
+    let oa = color.tint(m.ambient_color);
+    let od = color.tint(m.diffuse_color);
 
     let mut terms = LaneTerms {
         emission: m.emission,
-        // Ambient: I = Ia ka Oa (slides 6 and 16).
-        ambient: m.ambient_color * m.ka * V3::splat(ambient),
+        // Ambient: I = Ia ka Oa C (slides 6 and 16).
+        ambient: oa * m.ka * V3::splat(ambient),
         diffuse: V3::splat(Vec3::ZERO),
         specular: V3::splat(Vec3::ZERO),
     };
@@ -322,7 +379,7 @@ pub fn illuminate_lanes<R: Real>(
             }
         };
 
-        // Diffuse: I = Ip kd Od (N . L), none for light from behind (slides 8, 16). By the
+        // Diffuse: I = Ip kd Od C (N . L), none for light from behind (slides 8, 16). By the
         // contract the specular term is 0 there too, so `lit` masks both.
         let n_dot_l = n.dot(l);
         let lit = R::where_positive(present, n_dot_l);
@@ -333,10 +390,10 @@ pub fn illuminate_lanes<R: Real>(
             continue;
         }
         // The mask goes on the one factor per lane rather than on the three channels: the
-        // same values, as colours are finite and non-negative (`validate`).
-        let diffuse = m.diffuse_color
-            * V3::splat(light.diffuse)
-            * R::where_positive(lit, f_att * spot * m.kd * n_dot_l);
+        // same values, as colours are finite (`validate`, `Mesh`; a negative vertex colour
+        // makes a masked lane -0, which adds to the sums as +0 does).
+        let diffuse =
+            od * V3::splat(light.diffuse) * R::where_positive(lit, f_att * spot * m.kd * n_dot_l);
 
         // Specular: I = Ip ks Os cos^n(alpha), cos(alpha) = R . V with R = 2 N (N . L) - L
         // (slides 13-14), or N . H with H = normalize(L + V) (Blinn 1977).
@@ -390,12 +447,30 @@ pub fn illuminate_with(
     ambient: Vec3,
     lights: &[EyeLight],
     model: &LightingModel,
+    per_light: impl FnMut(usize, Vec3, Vec3),
+) -> Terms {
+    illuminate_tinted(p, n, material, (), ambient, lights, model, per_light)
+}
+
+/// [`illuminate_with`] with surface colour `color` (a vertex colour, `()` for none)
+/// multiplying `Oa` and `Od`.
+#[inline]
+#[allow(clippy::too_many_arguments)] // The equation's inputs, as `illuminate_lanes` takes them.
+pub fn illuminate_tinted(
+    p: Vec3,
+    n: Vec3,
+    material: &Material,
+    color: impl Tint<f32>,
+    ambient: Vec3,
+    lights: &[EyeLight],
+    model: &LightingModel,
     mut per_light: impl FnMut(usize, Vec3, Vec3),
 ) -> Terms {
     let t = illuminate_lanes::<f32>(
         p.into(),
         n.into(),
         &material.into(),
+        color,
         ambient,
         lights,
         model,

@@ -385,6 +385,7 @@ fn a_mirror_direction_away_from_the_eye_gives_no_specular_unless_n_is_zero() {
                 ks: F32x8::splat(m.ks),
                 shininess: F32x8::splat(m.shininess),
             },
+            (),
             Vec3::ZERO,
             &[light],
             &model,
@@ -418,4 +419,39 @@ fn a_mirror_direction_away_from_the_eye_gives_no_specular_unless_n_is_zero() {
         |_, _, _| {},
     );
     assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+}
+
+#[test]
+fn a_surface_colour_multiplies_the_ambient_and_diffuse_colours_only() {
+    // A point light at an angle, so that every term is there; the colour C scales Oa and Od
+    // channel by channel and leaves E and the specular term as they are. C = 1 gives the
+    // very bits of the equation without a colour.
+    let light = EyeLight {
+        geometry: EyeGeometry::Point {
+            position: Vec3::new(1.0, 2.0, 1.0),
+            attenuation: [1.0, 0.2, 0.0],
+        },
+        diffuse: Vec3::new(0.9, 0.8, 1.0),
+        specular: Vec3::ONE,
+    };
+    let m = Material {
+        emission: Vec3::new(0.1, 0.0, 0.05),
+        ..material()
+    };
+    let (p, n, ambient) = (
+        Vec3::new(0.2, 0.1, -3.0),
+        Vec3::new(0.0, 0.6, 0.8),
+        Vec3::splat(0.3),
+    );
+    let none = |_, _, _| {};
+    let plain = illuminate_with(p, n, &m, ambient, &[light], &MODEL, none);
+    assert!(plain.diffuse.min_element() > 0.01 && plain.specular.min_element() > 0.01);
+    let c = Vec3::new(0.25, 0.5, 2.0);
+    let tinted = illuminate_tinted(p, n, &m, c, ambient, &[light], &MODEL, none);
+    close(tinted.ambient, m.ka * m.ambient_color * c * ambient);
+    close(tinted.diffuse, plain.diffuse * c);
+    assert_eq!(tinted.specular, plain.specular);
+    assert_eq!(tinted.emission, plain.emission);
+    let white = illuminate_tinted(p, n, &m, Vec3::ONE, ambient, &[light], &MODEL, none);
+    assert_eq!(white, plain);
 }

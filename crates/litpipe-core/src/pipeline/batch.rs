@@ -12,45 +12,79 @@ use super::frame::{FrameContext, SimdLevel};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::Avx2x16;
 use crate::lanes::{Lanes, Real, V3, Wide};
-use crate::lighting::{LaneMaterial, illuminate, illuminate_lanes};
+use crate::lighting::{LaneMaterial, Tint, illuminate_lanes, illuminate_tinted};
 use crate::scene::Material;
 use glam::Vec3;
 
 /// Writes the unclamped intensity at eye-space points `p` with unit normals `n` (times
-/// `sign`) into `out`; the three slices have the same length.
+/// `sign`) and, for a mesh with vertex colours, colours `colors` into `out`; the slices have
+/// the same length. Points without colours take the equation without the factor (not a
+/// multiplication by 1).
 pub(crate) fn illuminate_points(
     ctx: &FrameContext,
     material: &Material,
     p: &[Vec3],
     n: &[Vec3],
+    colors: Option<&[Vec3]>,
     sign: f32,
     out: &mut [Vec3],
 ) {
     debug_assert!(p.len() == out.len() && n.len() == out.len());
+    match colors {
+        None => points_at_level::<false>(ctx, material, p, n, &[], sign, out),
+        Some(c) => {
+            debug_assert!(c.len() == out.len());
+            points_at_level::<true>(ctx, material, p, n, c, sign, out)
+        }
+    }
+}
+
+/// [`illuminate_points`] at the frame's SIMD level, with colours `c` if `COLORED`.
+#[inline(always)]
+fn points_at_level<const COLORED: bool>(
+    ctx: &FrameContext,
+    material: &Material,
+    p: &[Vec3],
+    n: &[Vec3],
+    c: &[Vec3],
+    sign: f32,
+    out: &mut [Vec3],
+) {
     match ctx.simd {
         SimdLevel::Scalar => {
+            let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+            let none = |_, _, _| {};
             for (k, out) in out.iter_mut().enumerate() {
-                *out = illuminate(
-                    p[k],
-                    sign * n[k],
-                    material,
-                    ctx.ambient,
-                    &ctx.lights,
-                    &ctx.model,
-                );
+                let (p, n) = (p[k], sign * n[k]);
+                *out = if COLORED {
+                    illuminate_tinted(p, n, material, c[k], ambient, lights, model, none)
+                } else {
+                    illuminate_tinted(p, n, material, (), ambient, lights, model, none)
+                }
+                .total();
             }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { points_avx512(ctx, material, p, n, sign, out) }
+            unsafe {
+                match COLORED {
+                    false => points_avx512(ctx, material, p, n, sign, out),
+                    true => points_colored_avx512(ctx, material, p, n, c, sign, out),
+                }
+            }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2 => {
             // Safety: as above.
-            unsafe { points_avx2(ctx, material, p, n, sign, out) }
+            unsafe {
+                match COLORED {
+                    false => points_avx2(ctx, material, p, n, sign, out),
+                    true => points_colored_avx2(ctx, material, p, n, c, sign, out),
+                }
+            }
         }
-        _ => points::<Lanes<8>, 8>(ctx, material, p, n, sign, out),
+        _ => points::<Lanes<8>, 8, COLORED>(ctx, material, p, n, c, sign, out),
     }
 }
 
@@ -63,18 +97,34 @@ simd_fns! {
         sign: f32,
         out: &mut [Vec3],
     ) {
-        avx2: points::<Avx2x16, 16>(ctx, material, p, n, sign, out),
-        avx512: points::<Lanes<16>, 16>(ctx, material, p, n, sign, out),
+        avx2: points::<Avx2x16, 16, false>(ctx, material, p, n, &[], sign, out),
+        avx512: points::<Lanes<16>, 16, false>(ctx, material, p, n, &[], sign, out),
+    }
+}
+
+simd_fns! {
+    fn (points_colored_avx2, points_colored_avx512)(
+        ctx: &FrameContext,
+        material: &Material,
+        p: &[Vec3],
+        n: &[Vec3],
+        c: &[Vec3],
+        sign: f32,
+        out: &mut [Vec3],
+    ) {
+        avx2: points::<Avx2x16, 16, true>(ctx, material, p, n, c, sign, out),
+        avx512: points::<Lanes<16>, 16, true>(ctx, material, p, n, c, sign, out),
     }
 }
 
 /// `N` points at a time; the last group repeats its last point in the unused lanes.
 #[inline(always)]
-fn points<W: Wide<N>, const N: usize>(
+fn points<W: Wide<N>, const N: usize, const COLORED: bool>(
     ctx: &FrameContext,
     material: &Material,
     p: &[Vec3],
     n: &[Vec3],
+    c: &[Vec3],
     sign: f32,
     out: &mut [Vec3],
 ) {
@@ -91,13 +141,13 @@ fn points<W: Wide<N>, const N: usize>(
             }
             r
         };
-        light_into(
-            ctx,
-            wide3(gather(p, 1.0)),
-            wide3(gather(n, sign)),
-            &m,
-            &mut out[base..base + len],
-        );
+        let (p, n) = (wide3(gather(p, 1.0)), wide3(gather(n, sign)));
+        let out = &mut out[base..base + len];
+        if COLORED {
+            light_into(ctx, p, n, &m, wide3::<W, N>(gather(c, 1.0)), out);
+        } else {
+            light_into(ctx, p, n, &m, (), out);
+        }
     }
 }
 
@@ -111,16 +161,19 @@ pub(crate) fn centroid_and_normal<R: Real>(p: &[V3<R>; 3], sign: R) -> (V3<R>, V
     ((p[0] + p[1] + p[2]) / R::splat(3.0), n)
 }
 
-/// The equation at `N` points; the first `out.len()` lanes go to `out`.
+/// The equation at `N` points with surface colours `color` (`()` for none); the first
+/// `out.len()` lanes go to `out`.
 #[inline(always)]
 pub(crate) fn light_into<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
     p: V3<W>,
     n: V3<W>,
     m: &LaneMaterial<W>,
+    color: impl Tint<W>,
     out: &mut [Vec3],
 ) {
-    let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    let (lights, model) = (&ctx.lights, &ctx.model);
+    let c = illuminate_lanes(p, n, m, color, ctx.ambient, lights, model, |_, _, _| {}).total();
     let [x, y, z] = [c.x.to_array(), c.y.to_array(), c.z.to_array()];
     for (lane, out) in out.iter_mut().enumerate() {
         *out = Vec3::new(x[lane], y[lane], z[lane]);

@@ -16,12 +16,15 @@ use glam::Vec3;
 /// Flat shading: each triangle's unclamped colour, the equation once at its centroid with its
 /// face normal `(B - A) x (C - A)` of the eye-space corners, unit length (flipped for mirrored
 /// objects and for back faces lit two-sided), into `out` (resized to `tris`). Every level runs
-/// [`flat_lanes`], with one lane for `SimdLevel::Scalar`.
+/// [`flat_lanes`], with one lane for `SimdLevel::Scalar`. With vertex colours (`colors`, the
+/// stream's, empty when no object has them) `Oa` and `Od` are multiplied by the mean of the
+/// triangle's three ([`mean_color`]); without, the equation has no colour factor at all.
 pub(super) fn flat_colors(
     ctx: &FrameContext,
     tris: &[TriSetup],
     objects: &[ObjectInfo],
     eye_position: &[Vec3],
+    colors: &[Vec3],
     out: &mut Vec<Vec3>,
 ) {
     out.clear();
@@ -31,21 +34,43 @@ pub(super) fn flat_colors(
         tris,
         objects,
         eye_position,
+        colors,
     };
-    match ctx.simd {
-        SimdLevel::Scalar => flat_lanes::<Lanes<1>, 1>(&f, out),
+    match (ctx.simd, colors.is_empty()) {
+        (SimdLevel::Scalar, true) => flat_lanes::<Lanes<1>, 1, false>(&f, out),
+        (SimdLevel::Scalar, false) => flat_lanes::<Lanes<1>, 1, true>(&f, out),
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
+        (SimdLevel::Avx512, true) => {
             // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
             unsafe { flat_avx512(&f, out) }
         }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
+        (SimdLevel::Avx512, false) => {
+            // Safety: as above.
+            unsafe { flat_colored_avx512(&f, out) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, true) => {
             // Safety: as above.
             unsafe { flat_avx2(&f, out) }
         }
-        _ => flat_lanes::<Lanes<8>, 8>(&f, out),
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, false) => {
+            // Safety: as above.
+            unsafe { flat_colored_avx2(&f, out) }
+        }
+        (_, true) => flat_lanes::<Lanes<8>, 8, false>(&f, out),
+        (_, false) => flat_lanes::<Lanes<8>, 8, true>(&f, out),
     }
+}
+
+/// Flat shading's surface colour: the mean of the triangle's three vertex colours (of the
+/// original triangle's corners `corners`, stream indices), the one computation for the colour
+/// and the term images.
+#[inline(always)]
+pub(super) fn mean_color(colors: &[Vec3], corners: [u32; 3]) -> Vec3 {
+    let [a, b, c] = corners.map(|v| colors[v as usize]);
+    (a + b + c) / 3.0
 }
 
 /// What [`flat_colors`] reads.
@@ -54,18 +79,27 @@ struct FlatInputs<'a> {
     tris: &'a [TriSetup],
     objects: &'a [ObjectInfo],
     eye_position: &'a [Vec3],
+    colors: &'a [Vec3],
 }
 
 simd_fns! {
     fn (flat_avx2, flat_avx512)(f: &FlatInputs, out: &mut [Vec3]) {
-        avx2: flat_lanes::<Avx2x16, 16>(f, out),
-        avx512: flat_lanes::<Lanes<16>, 16>(f, out),
+        avx2: flat_lanes::<Avx2x16, 16, false>(f, out),
+        avx512: flat_lanes::<Lanes<16>, 16, false>(f, out),
     }
 }
 
-/// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle.
+simd_fns! {
+    fn (flat_colored_avx2, flat_colored_avx512)(f: &FlatInputs, out: &mut [Vec3]) {
+        avx2: flat_lanes::<Avx2x16, 16, true>(f, out),
+        avx512: flat_lanes::<Lanes<16>, 16, true>(f, out),
+    }
+}
+
+/// [`flat_colors`], `N` triangles at a time; the last group repeats its last triangle. With
+/// `COLORED`, each lane's mean vertex colour multiplies `Oa` and `Od`.
 #[inline(always)]
-fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
+fn flat_lanes<W: Wide<N>, const N: usize, const COLORED: bool>(f: &FlatInputs, out: &mut [Vec3]) {
     let ctx = f.ctx;
     let two_sided = ctx.settings.two_sided;
     for base in (0..f.tris.len()).step_by(N) {
@@ -73,6 +107,7 @@ fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
         let mut p = [V3::<Lanes<N>>::default(); 3];
         let mut sign = Lanes::<N>([1.0; N]);
         let mut ids = [0u32; N];
+        let mut color = V3::<Lanes<N>>::default();
         #[allow(clippy::needless_range_loop)] // Lane i of several arrays.
         for i in 0..N {
             let tri = &f.tris[base + i.min(len - 1)];
@@ -86,6 +121,10 @@ fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
             let flip = object.mirrored != (tri.back_facing() && two_sided);
             sign.0[i] = if flip { -1.0 } else { 1.0 };
             ids[i] = object.material;
+            if COLORED {
+                let c = mean_color(f.colors, tri.corners);
+                (color.x.0[i], color.y.0[i], color.z.0[i]) = (c.x, c.y, c.z);
+            }
         }
         let (centroid, n) = centroid_and_normal(
             &[wide3(p[0]), wide3(p[1]), wide3(p[2])],
@@ -96,7 +135,12 @@ fn flat_lanes<W: Wide<N>, const N: usize>(f: &FlatInputs, out: &mut [Vec3]) {
         } else {
             material_gather::<W, N>(ctx, &ids)
         };
-        light_into(ctx, centroid, n, &m, &mut out[base..base + len]);
+        let out = &mut out[base..base + len];
+        if COLORED {
+            light_into(ctx, centroid, n, &m, wide3::<W, N>(color), out);
+        } else {
+            light_into(ctx, centroid, n, &m, (), out);
+        }
     }
 }
 

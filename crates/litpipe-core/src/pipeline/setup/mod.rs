@@ -30,11 +30,11 @@ use super::clip::{self, ClipVertex};
 use super::frame::{FrameContext, SimdLevel};
 use super::vertex::{Triangles, VertexStream};
 use super::viewport::{HALF, ONE, SUBPIXEL_BITS, ScreenVertex, Viewport, project};
-use crate::lighting::{Sample, illuminate_sample};
+use crate::lighting::{Sample, illuminate_sample, illuminate_sample_tinted};
 use crate::mesh::CLUSTER;
 use crate::scene::{Cull, Shading};
 use bins::{bin_triangle, sort_bins};
-use flat::{flat_colors, flat_geometry};
+use flat::{flat_colors, flat_geometry, mean_color};
 use glam::Vec3;
 
 /// The most input triangles per setup chunk: small enough that a clipped chunk's local
@@ -360,21 +360,22 @@ fn setup_chunk_with(
             &out.tris,
             triangles.objects,
             &vertices.eye_position,
+            &vertices.colors,
             &mut out.flat_colors,
         );
         if ctx.terms {
             for tri in &out.tris {
                 let object = triangles.objects[tri.object as usize];
-                let (centroid, normal) = flat_geometry(ctx, vertices, tri, object.mirrored);
-                out.flat_samples.push(illuminate_sample(
-                    centroid,
-                    normal,
-                    &ctx.materials[object.material as usize],
-                    ctx.ambient,
-                    &ctx.lights,
-                    &ctx.model,
-                    ctx.chosen_light,
-                ));
+                let (p, n) = flat_geometry(ctx, vertices, tri, object.mirrored);
+                let m = &ctx.materials[object.material as usize];
+                let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+                let chosen = ctx.chosen_light;
+                out.flat_samples.push(if vertices.colors.is_empty() {
+                    illuminate_sample(p, n, m, ambient, lights, model, chosen)
+                } else {
+                    let c = mean_color(&vertices.colors, tri.corners);
+                    illuminate_sample_tinted(p, n, m, c, ambient, lights, model, chosen)
+                });
             }
         }
     }

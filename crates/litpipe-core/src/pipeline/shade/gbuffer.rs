@@ -1,5 +1,5 @@
-//! A tile's G-buffer: the visible pixels' positions, normals, materials and places as a
-//! structure of arrays, the staging area of short runs, the triangle caches and the tile's
+//! A tile's G-buffer: the visible pixels' positions, normals, materials, places and (for a
+//! frame with vertex colours) surface colours as a structure of arrays, the staging area of short runs, the triangle caches and the tile's
 //! packed bytes, shared by the many-wide Gouraud and Phong passes.
 
 use super::gouraud::TriColors;
@@ -21,7 +21,8 @@ const _: () = assert!((TILE * TILE).is_power_of_two());
 pub(super) const STAGE: usize = 64;
 
 /// Short runs' pixels, one lane each: for Phong with their triangles' attribute planes
-/// ([`Stage::push`], the fields that [`Field`] lays out, read by `phong::flush_stage`); for
+/// ([`Stage::push`], the fields that [`Field`] lays out, read by `phong::flush_stage`) and,
+/// in a frame with vertex colours, their colours' planes ([`Stage::push_color`]); for
 /// Gouraud with their colours' numerators and denominator in fields 0 to 3
 /// ([`Stage::push_numerators`], read by `gouraud::flush_colors`).
 pub(super) struct Stage {
@@ -69,6 +70,20 @@ impl Stage {
         self.len = i + 1;
     }
 
+    /// Phong in a frame with vertex colours: the planes of the surface colour of the pixel that
+    /// [`Stage::push`] appends next.
+    #[inline(always)]
+    pub(super) fn push_color(&mut self, planes: &Planes<3>) {
+        let i = self.len;
+        let f = &mut self.fields.0;
+        for k in 0..3 {
+            f[Field::Color(k).at::<6>()][i] = planes.c0[k];
+            f[Field::Color(3 + k).at::<6>()][i] = planes.cdx[k];
+            f[Field::Color(6 + k).at::<6>()][i] = planes.cdy[k];
+            f[Field::Color(9 + k).at::<6>()][i] = planes.den[k];
+        }
+    }
+
     /// Gouraud: appends a pixel with its colour's numerators and denominator, in fields 0 to 3.
     #[inline(always)]
     pub(super) fn push_numerators(&mut self, n: Vec4, pixel: u16) {
@@ -81,8 +96,13 @@ impl Stage {
     }
 }
 
-/// The fields of the most attributes a stage holds: Phong's six.
-const STAGE_FIELDS: usize = Field::Dy.at::<6>() + 1;
+/// The fields of the most a stage holds: Phong's six attributes and the surface colour's
+/// planes.
+const STAGE_FIELDS: usize = Field::Color(COLOR_FIELDS - 1).at::<6>() + 1;
+
+/// The surface colour's planes: three numerators' `c0`, `cdx` and `cdy`, and its own
+/// denominator (which [`Planes::WHITE`] sets apart from the geometry's).
+const COLOR_FIELDS: usize = 12;
 
 /// A staged pixel's values, each in its own field of [`StageFields`]: for `K` attributes,
 /// [`Field::at`] is the one statement of the layout, which [`Stage::push`] writes and
@@ -100,6 +120,9 @@ enum Field {
     /// The pixel's offsets from the planes' origin.
     Dx,
     Dy,
+    /// Phong's surface colour planes, [`COLOR_FIELDS`] of them: `c0` of its three channels,
+    /// then `cdx`, `cdy` and the denominator's `d0, ddx, ddy`.
+    Color(usize),
 }
 
 impl Field {
@@ -113,6 +136,7 @@ impl Field {
             Field::Den(k) => 3 * K + k,
             Field::Dx => 3 * K + 3,
             Field::Dy => 3 * K + 4,
+            Field::Color(k) => 3 * K + 5 + k,
         }
     }
 }
@@ -146,6 +170,25 @@ impl StageFields {
         (t, self.lanes(dx, at), self.lanes(dy, at))
     }
 
+    /// The surface colour planes of pixels `at..at + N`, as [`Stage::push_color`] stored them.
+    #[inline(always)]
+    pub(super) fn color_planes<W: Wide<N>, const N: usize>(&self, at: usize) -> LanePlanes<W, 3> {
+        let field = |k: usize| self.lanes::<W, N>(Field::Color(k).at::<6>(), at);
+        let mut t = LanePlanes {
+            c0: [W::splat(0.0); 3],
+            cdx: [W::splat(0.0); 3],
+            cdy: [W::splat(0.0); 3],
+            den: [W::splat(0.0); 3],
+        };
+        for k in 0..3 {
+            t.c0[k] = field(k);
+            t.cdx[k] = field(3 + k);
+            t.cdy[k] = field(6 + k);
+            t.den[k] = field(9 + k);
+        }
+        t
+    }
+
     #[inline(always)]
     pub(super) fn lanes<W: Wide<N>, const N: usize>(&self, field: usize, at: usize) -> W {
         W::from_array(self.0[field][at..at + N].try_into().expect("N lanes"))
@@ -157,6 +200,8 @@ impl StageFields {
 pub(crate) struct GBuffer {
     /// Recently met triangles' ids, constants and materials, at `id % CACHE`.
     pub(super) cache: Vec<(u32, (TriGeometry, u32))>,
+    /// The same in a frame with vertex colours, with the surface colour's planes.
+    pub(super) colored_cache: Vec<(u32, (TriGeometry, u32, Planes<3>))>,
     /// Gouraud: recently met triangles' ids and constants, at `id % CACHE`.
     pub(super) colors: Vec<(u32, TriColors)>,
     pub(super) px: Vec<f32>,
@@ -165,6 +210,10 @@ pub(crate) struct GBuffer {
     pub(super) nx: Vec<f32>,
     pub(super) ny: Vec<f32>,
     pub(super) nz: Vec<f32>,
+    /// The surface colour, in a frame with vertex colours (1 for objects without).
+    pub(super) cr: Vec<f32>,
+    pub(super) cg: Vec<f32>,
+    pub(super) cb: Vec<f32>,
     pub(super) material: Vec<u32>,
     /// Each entry's pixel in the tile, `y * TILE + x`.
     pub(super) pixel: Vec<u16>,
@@ -191,6 +240,19 @@ impl GBuffer {
                 );
                 CACHE
             ],
+            colored_cache: vec![
+                (
+                    NO_TRIANGLE,
+                    (
+                        TriGeometry {
+                            planes: Planes::UNUSED
+                        },
+                        0,
+                        Planes::UNUSED
+                    )
+                );
+                CACHE
+            ],
             colors: vec![(NO_TRIANGLE, TriColors::UNUSED); CACHE],
             px: vec![0.0; n],
             py: vec![0.0; n],
@@ -198,6 +260,9 @@ impl GBuffer {
             nx: vec![0.0; n],
             ny: vec![0.0; n],
             nz: vec![0.0; n],
+            cr: vec![0.0; n],
+            cg: vec![0.0; n],
+            cb: vec![0.0; n],
             material: vec![0; n],
             pixel: vec![0; n],
             // Padded: a group of Gouraud pixels may write past the tile's last one.
@@ -227,7 +292,17 @@ impl GBuffer {
         self.pixel[lanes].copy_from_slice(pixels);
     }
 
-    pub(super) fn copy_entry(&mut self, from: usize, to: usize) {
+    /// Stores `N` pixels' surface colours from entry `i` on.
+    #[inline(always)]
+    pub(super) fn put_colors<W: Wide<N>, const N: usize>(&mut self, i: usize, c: &V3<W>) {
+        let lanes = i..i + N;
+        self.cr[lanes.clone()].copy_from_slice(&c.x.to_array());
+        self.cg[lanes.clone()].copy_from_slice(&c.y.to_array());
+        self.cb[lanes].copy_from_slice(&c.z.to_array());
+    }
+
+    /// Copies entry `from` to `to`, with its surface colour if `colored`.
+    pub(super) fn copy_entry(&mut self, from: usize, to: usize, colored: bool) {
         for a in [
             &mut self.px,
             &mut self.py,
@@ -237,6 +312,11 @@ impl GBuffer {
             &mut self.nz,
         ] {
             a[to] = a[from];
+        }
+        if colored {
+            for a in [&mut self.cr, &mut self.cg, &mut self.cb] {
+                a[to] = a[from];
+            }
         }
         self.material[to] = self.material[from];
         self.pixel[to] = self.pixel[from];

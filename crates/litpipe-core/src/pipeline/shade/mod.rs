@@ -8,9 +8,10 @@
 //!
 //! The weights are then mapped back to the original, unclipped triangle, and:
 //! - flat: the triangle's colour from setup (the equation at the centroid with the face normal);
-//! - Gouraud: the vertex colours, interpolated unclamped (slide 26);
-//! - Phong: the vertex normals and eye-space positions, interpolated, the normal renormalised,
-//!   and the equation evaluated here (slide 28).
+//! - Gouraud: the lit vertex colours, interpolated unclamped (slide 26);
+//! - Phong: the vertex normals and eye-space positions (and vertex colours, for an object that
+//!   has them), interpolated, the normal renormalised, and the equation evaluated here
+//!   (slide 28).
 //!
 //! The displayed value is clamped and encoded by `output`.
 //!
@@ -38,7 +39,9 @@ use gouraud::TriColors;
 use phong::TriGeometry;
 use planes::{Corners, WeightPlanes};
 
-use crate::lighting::{Sample, illuminate, illuminate_sample};
+use crate::lighting::{
+    Sample, illuminate, illuminate_sample, illuminate_sample_tinted, illuminate_tinted,
+};
 use crate::pipeline::frame::{FrameContext, FrameTarget, Outputs, PixelOut, SimdLevel};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
@@ -88,14 +91,14 @@ pub(crate) fn shade_pixel(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Vec3
         Shading::Gouraud => TriColors::new(inputs, chunk, tri).at(x, y),
         Shading::Phong => {
             let (p, n) = geometry(inputs, chunk, tri, x, y);
-            illuminate(
-                p,
-                n,
-                &ctx.materials[material_of(inputs, tri) as usize],
-                ctx.ambient,
-                &ctx.lights,
-                &ctx.model,
-            )
+            let m = &ctx.materials[material_of(inputs, tri) as usize];
+            let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+            match phong::surface_color(inputs, chunk, tri, x, y) {
+                None => illuminate(p, n, m, ambient, lights, model),
+                Some(c) => {
+                    illuminate_tinted(p, n, m, c, ambient, lights, model, |_, _, _| {}).total()
+                }
+            }
         }
     }
 }
@@ -130,15 +133,13 @@ pub(crate) fn shade_sample(inputs: &ShadeInputs, id: u32, x: i32, y: i32) -> Sam
         }
         Shading::Phong => {
             let (p, n) = geometry(inputs, chunk, tri, x, y);
-            illuminate_sample(
-                p,
-                n,
-                &ctx.materials[material_of(inputs, tri) as usize],
-                ctx.ambient,
-                &ctx.lights,
-                &ctx.model,
-                ctx.chosen_light,
-            )
+            let m = &ctx.materials[material_of(inputs, tri) as usize];
+            let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+            let chosen = ctx.chosen_light;
+            match phong::surface_color(inputs, chunk, tri, x, y) {
+                None => illuminate_sample(p, n, m, ambient, lights, model, chosen),
+                Some(c) => illuminate_sample_tinted(p, n, m, c, ambient, lights, model, chosen),
+            }
         }
     }
 }

@@ -1,6 +1,8 @@
 //! Phong shading: the vertex normals and eye-space positions interpolated, the normal
 //! renormalised and the equation evaluated per pixel (slide 28), a pixel at a time (the
-//! reference) or in three passes over the tile's G-buffer.
+//! reference) or in three passes over the tile's G-buffer. Vertex colours are interpolated per
+//! pixel too, and multiply `Oa` and `Od` there; a frame with vertex colours runs the passes'
+//! `COLORED` variant, which carries them through the G-buffer (1 for the objects without).
 
 use super::encode::{encode_lanes, packed_background, write_rows};
 use super::gbuffer::{GBuffer, GROUP, STAGE};
@@ -10,7 +12,7 @@ use super::{ShadeInputs, material_of, shade_pixel};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{Avx2x8, Avx2x16};
 use crate::lanes::{Lanes, V3, Wide};
-use crate::lighting::illuminate_lanes;
+use crate::lighting::{Tint, illuminate_lanes};
 use crate::pipeline::batch::{self, material_gather, material_splat};
 use crate::pipeline::frame::{FrameContext, FrameTarget, SimdLevel};
 use crate::pipeline::output;
@@ -65,6 +67,39 @@ impl TriGeometry {
     }
 }
 
+/// Phong: the vertex colour of a coloured object's triangle at pixel `(x, y)`, interpolated
+/// as its positions and normals are (perspective-correct, or in screen space); `None` for an
+/// object without vertex colours.
+#[inline]
+pub(crate) fn surface_color(
+    inputs: &ShadeInputs,
+    chunk: &Chunk,
+    tri: &TriSetup,
+    x: i32,
+    y: i32,
+) -> Option<Vec3> {
+    if !inputs.triangles.objects[tri.object as usize].colored {
+        return None;
+    }
+    let planes = color_planes(inputs, chunk, tri);
+    let (dx, dy) = planes.offsets(x, y);
+    Some(planes.splat::<f32>().surface_color(dx, dy).into())
+}
+
+/// The planes of a triangle's vertex colours, with the same origin as its [`TriGeometry`]'s
+/// (both are the first pixel of its bounding box), or [`Planes::WHITE`] for an object without
+/// vertex colours: exactly 1 at every pixel, so that the `COLORED` passes shade it with the
+/// bits of the equation without the factor.
+#[inline(always)]
+fn color_planes(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Planes<3> {
+    if !inputs.triangles.objects[tri.object as usize].colored {
+        return Planes::WHITE;
+    }
+    let c = Corners::of(chunk, tri).values(&inputs.vertices.colors);
+    let interpolation = inputs.ctx.settings.interpolation;
+    Planes::new(tri, interpolation, c.map(|c| c.to_array()))
+}
+
 /// Phong shading one pixel at a time with [`shade_pixel`]: the reference for the many-wide path.
 pub(super) fn shade_tile_reference(
     inputs: &ShadeInputs,
@@ -93,11 +128,13 @@ pub(super) fn shade_tile_reference(
 }
 
 /// Phong shading many pixels at a time: pass 1 interpolates every visible pixel's eye-space
-/// position and normal into the tile's G-buffer (structure of arrays), pass 2 evaluates the
-/// equation on groups of 8 or 16 with [`illuminate_lanes`] and writes each pixel's bytes, pass 3
-/// writes the rows. The result is bit-identical to the per-pixel path: pass 1 is the same
-/// [`LanePlanes::position_normal`] as [`geometry`](super::geometry), pass 2 the same equation
-/// with the same operations per lane.
+/// position and normal (and, in a frame with vertex colours, its surface colour) into the
+/// tile's G-buffer (structure of arrays), pass 2 evaluates the equation on groups of 8 or 16
+/// with [`illuminate_lanes`] and writes each pixel's bytes, pass 3 writes the rows. The result
+/// is bit-identical to the per-pixel path: pass 1 is the same [`LanePlanes::position_normal`]
+/// as [`geometry`](super::geometry) and the same [`LanePlanes::surface_color`] as
+/// [`surface_color`], pass 2 the same equation with the same operations per lane (a colour of
+/// exactly 1 for an object without vertex colours in a coloured frame: `Oa 1 = Oa`).
 pub(super) fn shade_tile_lanes(
     inputs: &ShadeInputs,
     rect: Rect,
@@ -106,42 +143,54 @@ pub(super) fn shade_tile_lanes(
     target: &FrameTarget,
 ) {
     let ctx = inputs.ctx;
+    let colored = !inputs.vertices.colors.is_empty();
     // Pass 1: geometry of the visible pixels.
-    let count = geometry_dispatch(ctx.simd, inputs, rect, &buf.id, buf.binned, gb);
+    let count = geometry_dispatch(ctx.simd, colored, inputs, rect, &buf.id, buf.binned, gb);
     // Pad the last group with copies of the last pixel.
     if count > 0 {
         for i in count..count.next_multiple_of(GROUP) {
-            gb.copy_entry(count - 1, i);
+            gb.copy_entry(count - 1, i, colored);
         }
     }
     // Pass 2: the equation, many pixels at a time, into the tile's bytes.
-    light_groups_dispatch(ctx.simd, gb, count, ctx);
+    light_groups_dispatch(ctx.simd, colored, gb, count, ctx);
     // Pass 3: the tile's bytes (background from pass 1, shaded pixels from pass 2) into the
     // frame's rows.
     write_rows(rect, &gb.rgb, target);
 }
 
-/// Runs [`geometry_pass`] compiled for `level`; returns the number of visible pixels.
+/// Runs [`geometry_pass`] compiled for `level`, carrying surface colours if `colored`;
+/// returns the number of visible pixels.
 fn geometry_dispatch(
     level: SimdLevel,
+    colored: bool,
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
     binned: usize,
     gb: &mut GBuffer,
 ) -> usize {
-    match level {
+    // Safety (of each call of a SIMD level's function): a renderer only selects a level its
+    // CPU supports (`SimdLevel::is_supported`).
+    match (level, colored) {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
-            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { geometry_pass_avx512(inputs, rect, ids, binned, gb) }
-        }
+        (SimdLevel::Avx512, false) => unsafe {
+            geometry_pass_avx512(inputs, rect, ids, binned, gb)
+        },
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
-            // Safety: as above.
-            unsafe { geometry_pass_avx2(inputs, rect, ids, binned, gb) }
+        (SimdLevel::Avx512, true) => unsafe {
+            geometry_pass_colored_avx512(inputs, rect, ids, binned, gb)
+        },
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, false) => unsafe { geometry_pass_avx2(inputs, rect, ids, binned, gb) },
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, true) => unsafe {
+            geometry_pass_colored_avx2(inputs, rect, ids, binned, gb)
+        },
+        (_, false) => {
+            geometry_pass::<Lanes<8>, Lanes<4>, 8, 4, false>(inputs, rect, ids, binned, gb)
         }
-        _ => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4>(inputs, rect, ids, binned, gb),
+        (_, true) => geometry_pass::<Lanes<8>, Lanes<4>, 8, 4, true>(inputs, rect, ids, binned, gb),
     }
 }
 
@@ -153,8 +202,21 @@ simd_fns! {
         binned: usize,
         gb: &mut GBuffer,
     ) -> usize {
-        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8>(inputs, rect, ids, binned, gb),
-        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8>(inputs, rect, ids, binned, gb),
+        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8, false>(inputs, rect, ids, binned, gb),
+        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8, false>(inputs, rect, ids, binned, gb),
+    }
+}
+
+simd_fns! {
+    fn (geometry_pass_colored_avx2, geometry_pass_colored_avx512)(
+        inputs: &ShadeInputs,
+        rect: Rect,
+        ids: &[u32],
+        binned: usize,
+        gb: &mut GBuffer,
+    ) -> usize {
+        avx2: geometry_pass::<Avx2x16, Avx2x8, 16, 8, true>(inputs, rect, ids, binned, gb),
+        avx512: geometry_pass::<Lanes<16>, Lanes<8>, 16, 8, true>(inputs, rect, ids, binned, gb),
     }
 }
 
@@ -166,9 +228,10 @@ simd_fns! {
 /// group of `N`, or of `M = N / 2` lanes (`H`) if it fits: half of the runs' leftovers at
 /// 10k-100k triangles are 8 pixels or fewer, and an `M`-lane group costs half as much (10k Phong
 /// 1T -6%; a third width of 4 lanes for leftovers of 1-4 pixels measured no gain). Lanes are
-/// independent, so the width changes no bits.
+/// independent, so the width changes no bits. With `COLORED` (a frame with vertex colours)
+/// each pixel's surface colour goes along: lit here, or into the G-buffer's colour columns.
 #[inline(always)]
-fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
+fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const COLORED: bool>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
@@ -176,15 +239,22 @@ fn geometry_pass<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize>(
     gb: &mut GBuffer,
 ) -> usize {
     if cache_pays(rect, ids, dense(rect, binned)) {
-        geometry_runs::<W, H, N, M, true>(inputs, rect, ids, gb)
+        geometry_runs::<W, H, N, M, true, COLORED>(inputs, rect, ids, gb)
     } else {
-        geometry_runs::<W, H, N, M, false>(inputs, rect, ids, gb)
+        geometry_runs::<W, H, N, M, false, COLORED>(inputs, rect, ids, gb)
     }
 }
 
 /// [`geometry_pass`] with the triangle cache or without it (`CACHED`, [`cache_pays`]).
 #[inline(always)]
-fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const CACHED: bool>(
+fn geometry_runs<
+    W: Wide<N>,
+    H: Wide<M>,
+    const N: usize,
+    const M: usize,
+    const CACHED: bool,
+    const COLORED: bool,
+>(
     inputs: &ShadeInputs,
     rect: Rect,
     ids: &[u32],
@@ -193,10 +263,15 @@ fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const C
     let perspective = inputs.ctx.settings.interpolation == Interpolation::Perspective;
     let mut count = 0;
     // A direct-mapped cache of triangles' constants by id ([`cache_pays`]), taken out of the
-    // G-buffer (no allocation) so that an entry can be borrowed while the G-buffer is written.
+    // G-buffer (no allocation) so that an entry can be borrowed while the G-buffer is written;
+    // with `COLORED`, the one whose entries hold the colour's planes too.
     let mut cache = std::mem::take(&mut gb.cache);
+    let mut colored_cache = std::mem::take(&mut gb.colored_cache);
     if CACHED {
-        cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE);
+        match COLORED {
+            false => cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE),
+            true => colored_cache.iter_mut().for_each(|c| c.0 = NO_TRIANGLE),
+        }
     }
     let lane_offsets = W::from_array(lane_numbers());
     let packed_background = packed_background(inputs.ctx);
@@ -207,19 +282,38 @@ fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const C
             gb.rgb[at..at + run].fill(packed_background);
             continue;
         }
-        let make = || {
-            let (chunk, tri) = inputs.lookup(id);
-            (
-                TriGeometry::new(inputs, chunk, tri),
-                material_of(inputs, tri),
-            )
-        };
-        let made;
-        let &(ref g, material) = if CACHED {
-            cached(&mut cache, id, make)
+        let (made, made_colored);
+        let (g, material, color) = if COLORED {
+            let make = || {
+                let (chunk, tri) = inputs.lookup(id);
+                (
+                    TriGeometry::new(inputs, chunk, tri),
+                    material_of(inputs, tri),
+                    color_planes(inputs, chunk, tri),
+                )
+            };
+            let (g, material, color) = if CACHED {
+                cached(&mut colored_cache, id, make)
+            } else {
+                made_colored = make();
+                &made_colored
+            };
+            (g, *material, color)
         } else {
-            made = make();
-            &made
+            let make = || {
+                let (chunk, tri) = inputs.lookup(id);
+                (
+                    TriGeometry::new(inputs, chunk, tri),
+                    material_of(inputs, tri),
+                )
+            };
+            let (g, material) = if CACHED {
+                cached(&mut cache, id, make)
+            } else {
+                made = make();
+                &made
+            };
+            (g, *material, &Planes::WHITE)
         };
         let (dx0, dy) = g.planes.offsets(x, y);
         if run >= DIRECT_RUN {
@@ -227,48 +321,60 @@ fn geometry_runs<W: Wide<N>, H: Wide<M>, const N: usize, const M: usize, const C
             let whole = run - run % N;
             let rest = run - whole;
             if whole > 0 || rest > M {
-                let t = g.planes.splat::<W>();
+                let t = (g.planes.splat::<W>(), color.splat::<W>());
                 for group in (0..whole).step_by(N) {
                     let dx = W::splat(dx0 + group as f32) + lane_offsets;
-                    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
+                    let (p, n) = t.0.position_normal(dx, W::splat(dy), perspective);
                     // A whole group of one triangle: lit here, without the trip through the
                     // G-buffer (the same operations per lane as `light_groups`).
                     let m = material_splat::<W>(&inputs.ctx.materials[material as usize]);
-                    let packed = light_packed::<W, N>(inputs.ctx, p, n, &m);
+                    let packed = if COLORED {
+                        let c = t.1.surface_color(dx, W::splat(dy));
+                        light_packed::<W, N>(inputs.ctx, p, n, &m, c)
+                    } else {
+                        light_packed::<W, N>(inputs.ctx, p, n, &m, ())
+                    };
                     gb.rgb[at + group..at + group + N].copy_from_slice(&packed);
                 }
                 if rest > M {
                     let run = (at + whole, rest, material);
-                    count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
+                    let dx = dx0 + whole as f32;
+                    count = put_run::<W, N, COLORED>(gb, count, &t, dx, dy, run, perspective);
                 }
             }
             if rest > 0 && rest <= M {
-                let t = g.planes.splat::<H>();
+                let t = (g.planes.splat::<H>(), color.splat::<H>());
                 let run = (at + whole, rest, material);
-                count = put_run(gb, count, &t, dx0 + whole as f32, dy, run, perspective);
+                let dx = dx0 + whole as f32;
+                count = put_run::<H, M, COLORED>(gb, count, &t, dx, dy, run, perspective);
             }
         } else {
             for j in 0..run {
+                if COLORED {
+                    gb.stage.push_color(color);
+                }
                 gb.stage
                     .push(&g.planes, dx0 + j as f32, dy, material, (at + j) as u16);
                 if gb.stage.len == STAGE {
-                    count = flush_stage::<W, N>(gb, count, perspective);
+                    count = flush_stage::<W, N, COLORED>(gb, count, perspective);
                 }
             }
         }
     }
     gb.cache = cache;
-    flush_stage::<W, N>(gb, count, perspective)
+    gb.colored_cache = colored_cache;
+    flush_stage::<W, N, COLORED>(gb, count, perspective)
 }
 
 /// Interpolates a run of `len <= N` pixels of one triangle, `(at, len, material)` with `at` its
 /// first pixel's place in the tile, into the G-buffer from entry `count` on; `(dx, dy)` is the
-/// first pixel's offset from the planes' origin. Returns the new count.
+/// first pixel's offset from the planes' origin, `t` the geometry's planes and the colour's
+/// (used if `COLORED`). Returns the new count.
 #[inline(always)]
-fn put_run<W: Wide<N>, const N: usize>(
+fn put_run<W: Wide<N>, const N: usize, const COLORED: bool>(
     gb: &mut GBuffer,
     count: usize,
-    t: &LanePlanes<W, 6>,
+    t: &(LanePlanes<W, 6>, LanePlanes<W, 3>),
     dx: f32,
     dy: f32,
     (at, len, material): (usize, usize, u32),
@@ -280,15 +386,18 @@ fn put_run<W: Wide<N>, const N: usize>(
         *pixel = (at + lane) as u16;
     }
     let dx = W::splat(dx) + W::from_array(lane_numbers());
-    let (p, n) = t.position_normal(dx, W::splat(dy), perspective);
+    let (p, n) = t.0.position_normal(dx, W::splat(dy), perspective);
     gb.put_lanes(count, &p, &n, &[material; N], &pixels);
+    if COLORED {
+        gb.put_colors(count, &t.1.surface_color(dx, W::splat(dy)));
+    }
     count + len
 }
 
-/// Interpolates the staged pixels into the G-buffer from entry `count` on; returns the new
-/// count.
+/// Interpolates the staged pixels (and their colours, if `COLORED`) into the G-buffer from
+/// entry `count` on; returns the new count.
 #[inline(always)]
-fn flush_stage<W: Wide<N>, const N: usize>(
+fn flush_stage<W: Wide<N>, const N: usize, const COLORED: bool>(
     gb: &mut GBuffer,
     mut count: usize,
     perspective: bool,
@@ -303,26 +412,42 @@ fn flush_stage<W: Wide<N>, const N: usize>(
             .try_into()
             .expect("N lanes");
         gb.put_lanes(count, &p, &n, &materials, &pixels);
+        if COLORED {
+            let c = gb
+                .stage
+                .fields
+                .color_planes::<W, N>(base)
+                .surface_color(dx, dy);
+            gb.put_colors(count, &c);
+        }
         count += (len - base).min(N);
     }
     gb.stage.len = 0;
     count
 }
 
-/// Runs [`light_groups`] compiled for `level`: sixteen lanes with AVX-512, eight otherwise.
-fn light_groups_dispatch(level: SimdLevel, gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
-    match level {
+/// Runs [`light_groups`] compiled for `level`: sixteen lanes with AVX-512 and AVX2, eight
+/// otherwise; with the G-buffer's surface colours if `colored`.
+fn light_groups_dispatch(
+    level: SimdLevel,
+    colored: bool,
+    gb: &mut GBuffer,
+    count: usize,
+    ctx: &FrameContext,
+) {
+    // Safety (of each call of a SIMD level's function): a renderer only selects a level its
+    // CPU supports (`SimdLevel::is_supported`).
+    match (level, colored) {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
-            // Safety: a renderer only selects a level its CPU supports (`SimdLevel::is_supported`).
-            unsafe { light_groups_avx512(gb, count, ctx) }
-        }
+        (SimdLevel::Avx512, false) => unsafe { light_groups_avx512(gb, count, ctx) },
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
-            // Safety: as above.
-            unsafe { light_groups_avx2(gb, count, ctx) }
-        }
-        _ => light_groups::<Lanes<8>, 8>(gb, count, ctx),
+        (SimdLevel::Avx512, true) => unsafe { light_groups_colored_avx512(gb, count, ctx) },
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, false) => unsafe { light_groups_avx2(gb, count, ctx) },
+        #[cfg(target_arch = "x86_64")]
+        (SimdLevel::Avx2, true) => unsafe { light_groups_colored_avx2(gb, count, ctx) },
+        (_, false) => light_groups::<Lanes<8>, 8, false>(gb, count, ctx),
+        (_, true) => light_groups::<Lanes<8>, 8, true>(gb, count, ctx),
     }
 }
 
@@ -332,15 +457,31 @@ simd_fns! {
         count: usize,
         ctx: &FrameContext,
     ) {
-        avx2: light_groups::<Avx2x16, 16>(gb, count, ctx),
-        avx512: light_groups::<Lanes<16>, 16>(gb, count, ctx),
+        avx2: light_groups::<Avx2x16, 16, false>(gb, count, ctx),
+        avx512: light_groups::<Lanes<16>, 16, false>(gb, count, ctx),
+    }
+}
+
+simd_fns! {
+    fn (light_groups_colored_avx2, light_groups_colored_avx512)(
+        gb: &mut GBuffer,
+        count: usize,
+        ctx: &FrameContext,
+    ) {
+        avx2: light_groups::<Avx2x16, 16, true>(gb, count, ctx),
+        avx512: light_groups::<Lanes<16>, 16, true>(gb, count, ctx),
     }
 }
 
 /// Pass 2 of [`shade_tile_lanes`], `N` pixels at a time; inlined into each SIMD level's
-/// function. The G-buffer is padded to a multiple of [`GROUP`] pixels.
+/// function. The G-buffer is padded to a multiple of [`GROUP`] pixels. With `COLORED`, each
+/// pixel's surface colour multiplies `Oa` and `Od`.
 #[inline(always)]
-fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx: &FrameContext) {
+fn light_groups<W: Wide<N>, const N: usize, const COLORED: bool>(
+    gb: &mut GBuffer,
+    count: usize,
+    ctx: &FrameContext,
+) {
     // The entries as groups of `N`, checked once here rather than at every group.
     let padded = count.next_multiple_of(N);
     let (px, py, pz) = (
@@ -353,6 +494,15 @@ fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx:
         groups::<N>(&gb.ny, padded),
         groups::<N>(&gb.nz, padded),
     );
+    let (cr, cg, cb) = if COLORED {
+        (
+            groups::<N>(&gb.cr, padded),
+            groups::<N>(&gb.cg, padded),
+            groups::<N>(&gb.cb, padded),
+        )
+    } else {
+        (&[][..], &[][..], &[][..])
+    };
     let materials = gb.material[..padded].as_chunks::<N>().0;
     let pixels = gb.pixel[..padded].as_chunks::<N>().0;
     let rgb: &mut [u32; (TILE * TILE) as usize] = (&mut gb.rgb[..(TILE * TILE) as usize])
@@ -375,7 +525,17 @@ fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx:
         } else {
             material_gather::<W, N>(ctx, mats)
         };
-        for (&pixel, packed) in pixels[g].iter().zip(light_packed::<W, N>(ctx, p, n, &m)) {
+        let packed = if COLORED {
+            let c = V3 {
+                x: W::from_array(cr[g]),
+                y: W::from_array(cg[g]),
+                z: W::from_array(cb[g]),
+            };
+            light_packed::<W, N>(ctx, p, n, &m, c)
+        } else {
+            light_packed::<W, N>(ctx, p, n, &m, ())
+        };
+        for (&pixel, packed) in pixels[g].iter().zip(packed) {
             // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
             debug_assert!(u32::from(pixel) < TILE * TILE);
             rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
@@ -383,15 +543,18 @@ fn light_groups<W: Wide<N>, const N: usize>(gb: &mut GBuffer, count: usize, ctx:
     }
 }
 
-/// The equation at `N` points, encoded and packed as [`encode_lanes`] packs them.
+/// The equation at `N` points with surface colours `color` (`()` for none), encoded and
+/// packed as [`encode_lanes`] packs them.
 #[inline(always)]
 fn light_packed<W: Wide<N>, const N: usize>(
     ctx: &FrameContext,
     p: V3<W>,
     n: V3<W>,
     m: &crate::lighting::LaneMaterial<W>,
+    color: impl Tint<W>,
 ) -> [u32; N] {
-    let c = illuminate_lanes(p, n, m, ctx.ambient, &ctx.lights, &ctx.model, |_, _, _| {}).total();
+    let (lights, model) = (&ctx.lights, &ctx.model);
+    let c = illuminate_lanes(p, n, m, color, ctx.ambient, lights, model, |_, _, _| {}).total();
     encode_lanes(&c, ctx.settings.encoding)
 }
 

@@ -209,6 +209,21 @@ impl<const K: usize> Planes<K> {
     }
 }
 
+impl Planes<3> {
+    /// A colour of exactly 1 at every pixel through [`LanePlanes::surface_color`], `(1 + 0 dx +
+    /// 0 dy) / (1 + 0 dx + 0 dy)` for any finite offsets: the vertex colour of an object without
+    /// one in a pass that carries colours, so that its `Oa` and `Od` times it are `Oa` and `Od`
+    /// bit for bit, as without the factor.
+    pub(super) const WHITE: Self = Planes {
+        origin: [0, 0],
+        c0: [1.0; 3],
+        cdx: [0.0; 3],
+        cdy: [0.0; 3],
+        den: [1.0, 0.0, 0.0],
+        perspective: false,
+    };
+}
+
 /// `Vec4`s of attributes [`Planes::new`] blends: Phong's six and the denominator's 1.
 const BLEND: usize = 2;
 
@@ -286,6 +301,19 @@ impl<R: Real> LanePlanes<R, 3> {
     pub(super) fn color(&self, dx: R, dy: R, perspective: bool) -> V3<R> {
         let ([x, y, z], inv) = self.at(dx, dy, perspective);
         V3 { x, y, z } * inv
+    }
+}
+
+impl<R: Real> LanePlanes<R, 3> {
+    /// Phong: the vertex colour, the numerators divided by the denominator in either
+    /// interpolation (a division rather than a product with its reciprocal, so that a colour of
+    /// 1 at every corner is exactly 1 at every pixel: the numerators are then the
+    /// denominator's own operations).
+    #[inline(always)]
+    pub(super) fn surface_color(&self, dx: R, dy: R) -> V3<R> {
+        let ([x, y, z], _) = self.at(dx, dy, false);
+        let den = self.den[0] + self.den[1] * dx + self.den[2] * dy;
+        V3 { x, y, z } / den
     }
 }
 

@@ -14,7 +14,7 @@ use super::batch;
 use super::frame::{FrameContext, SimdLevel};
 use super::viewport::{self, ScreenVertex, Viewport};
 use crate::lanes::{Lanes, V3};
-use crate::lighting::{Sample, illuminate_sample};
+use crate::lighting::{Sample, illuminate_sample, illuminate_sample_tinted};
 use crate::scene::{Projection, Scene, Shading};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
@@ -45,6 +45,9 @@ pub(crate) struct VertexStream {
     /// Gouraud with term images: the terms with `N`, then (two-sided) with `-N`.
     pub sample_front: Vec<Sample>,
     pub sample_back: Vec<Sample>,
+    /// The meshes' vertex colours (linear RGB), with 1 for the vertices of objects without
+    /// them; empty, and never touched, when no object of the scene has vertex colours.
+    pub colors: Vec<Vec3>,
     /// Gouraud: which blocks of [`LIT_BLOCK`] vertices hold a corner of a triangle that
     /// survived setup; only those are lit ([`light_needed`]).
     pub needed: Vec<AtomicBool>,
@@ -77,6 +80,8 @@ pub(crate) struct ObjectInfo {
     /// then reversed, and front and back are swapped back so that mirrored objects are not
     /// drawn inside out (as three.js does).
     pub mirrored: bool,
+    /// Whether the object's mesh has vertex colours (in [`VertexStream::colors`]).
+    pub colored: bool,
     /// Where the object's vertices start in the vertex stream.
     pub vertex_base: u32,
     /// Where the object's triangles start in the frame's sequence of triangles.
@@ -147,8 +152,12 @@ pub(crate) fn run(
     vertices
         .eye_normal
         .resize(if with_normals { n_vertices } else { 0 }, Vec3::ZERO);
+    // Vertex colours only when some object has them: they are copied into the stream (1 for
+    // the objects without), so that every stage reads them by stream index.
+    let any_colors = scene.objects.iter().any(|o| o.mesh.has_colors());
     let sized =
         |v: &mut Vec<_>, wanted: bool| v.resize(if wanted { n_vertices } else { 0 }, Vec3::ZERO);
+    sized(&mut vertices.colors, any_colors);
     sized(&mut vertices.color_front, gouraud);
     sized(&mut vertices.color_back, two_sided_gouraud);
     let samples = |v: &mut Vec<Sample>, wanted: bool| {
@@ -184,6 +193,7 @@ pub(crate) fn run(
         };
         let info = ObjectInfo {
             material: object_index as u32,
+            colored: mesh.has_colors(),
             mirrored,
             vertex_base: base as u32,
             triangle_base: triangle_base as u32,
@@ -195,6 +205,13 @@ pub(crate) fn run(
         let material = &ctx.materials[object_index];
 
         let range = base..base + n;
+        if any_colors {
+            let colors = &mut vertices.colors[range.clone()];
+            match info.colored {
+                true => colors.copy_from_slice(mesh.colors()),
+                false => colors.fill(Vec3::ONE),
+            }
+        }
         let positions = mesh.positions();
         let normals = mesh.normals();
         vertices.outcode[range.clone()]
@@ -236,16 +253,19 @@ pub(crate) fn run(
             // The colours wait for setup (`light_needed`); term images, for which speed
             // matters less, are computed here for every vertex.
             if ctx.terms {
+                let colors = &vertices.colors;
                 let sample = |k: usize, sign: f32| {
-                    illuminate_sample(
-                        eye_p[k],
-                        sign * eye_n[k],
-                        material,
-                        ctx.ambient,
-                        &ctx.lights,
-                        &ctx.model,
-                        ctx.chosen_light,
-                    )
+                    let (p, n, ambient) = (eye_p[k], sign * eye_n[k], ctx.ambient);
+                    let (lights, model, chosen) = (&ctx.lights, &ctx.model, ctx.chosen_light);
+                    match info.colored {
+                        false => illuminate_sample(p, n, material, ambient, lights, model, chosen),
+                        true => {
+                            let c = colors[base + k];
+                            illuminate_sample_tinted(
+                                p, n, material, c, ambient, lights, model, chosen,
+                            )
+                        }
+                    }
                 };
                 for (k, out) in vertices.sample_front[range.clone()].iter_mut().enumerate() {
                     *out = sample(k, 1.0);
@@ -449,6 +469,7 @@ pub(crate) fn light_needed(
     let VertexStream {
         eye_position: eye_p,
         eye_normal,
+        colors,
         color_front,
         color_back,
         needed,
@@ -459,10 +480,14 @@ pub(crate) fn light_needed(
         let mesh = &scene.objects[object_index].mesh;
         let range = base..base + mesh.positions().len();
         let material = &ctx.materials[info.material as usize];
+        // The vertex colours of a coloured object's vertices `a..b`.
+        let colors: &[Vec3] = colors;
+        let tint = |a: usize, b: usize| info.colored.then(|| &colors[a..b]);
         // One side's colours from normals already transformed.
         let light = |out: &mut [Vec3], eye_n: &[Vec3], sign: f32| {
             for_needed_runs(&mut out[range.clone()], base, needed, |a, b, out| {
-                batch::illuminate_points(ctx, material, &eye_p[a..b], &eye_n[a..b], sign, out);
+                let (p, n, c) = (&eye_p[a..b], &eye_n[a..b], tint(a, b));
+                batch::illuminate_points(ctx, material, p, n, c, sign, out);
             });
         };
         if ctx.terms {
@@ -483,7 +508,8 @@ pub(crate) fn light_needed(
                         let eye_n = &mut eye_n[k..end];
                         eye_normals_from(ctx.simd, m, mesh.normals(), a - base, eye_n);
                         let front = &mut front[k..end];
-                        batch::illuminate_points(ctx, material, &eye_p[a..b], eye_n, 1.0, front);
+                        let (p, c) = (&eye_p[a..b], tint(a, b));
+                        batch::illuminate_points(ctx, material, p, eye_n, c, 1.0, front);
                     });
                 });
         }

@@ -88,6 +88,7 @@ fn positions_on_the_planes_and_at_infinite_or_zero_w_are_the_same_bits_at_every_
     );
     let info = ObjectInfo {
         material: 0,
+        colored: false,
         mirrored: false,
         vertex_base: 0,
         triangle_base: 0,
@@ -173,6 +174,7 @@ fn positions_are_the_same_bits_at_every_simd_level() {
     let viewport = Viewport::new(640, 360);
     let info = ObjectInfo {
         material: 0,
+        colored: false,
         mirrored: false,
         vertex_base: 0,
         triangle_base: 0,
