@@ -47,8 +47,10 @@ static ALLOCATOR: Counting = Counting;
 #[test]
 fn rendering_again_into_the_same_frame_allocates_nothing() {
     // More than one setup chunk (8192 triangles), a clipped triangle (the near plane cuts the
-    // floor), two objects.
-    let sphere = smooth_sphere(1.0, 96, 64);
+    // floor), two objects; then the same with vertex colours on the sphere.
+    let plain_sphere = smooth_sphere(1.0, 96, 64);
+    let colors = plain_sphere.positions().iter().map(|p| p.abs()).collect();
+    let colored_sphere = plain_sphere.clone().with_colors(colors).unwrap();
     let mut floor = object(
         Primitive::Plane {
             size: 40.0,
@@ -73,7 +75,10 @@ fn rendering_again_into_the_same_frame_allocates_nothing() {
     let renderers = [Renderer::new(1).unwrap(), Renderer::new(2).unwrap()];
     for renderer in &renderers {
         let threads = renderer.threads();
-        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        for (shading, sphere) in [Shading::Flat, Shading::Gouraud, Shading::Phong]
+            .into_iter()
+            .flat_map(|s| [(s, &plain_sphere), (s, &colored_sphere)])
+        {
             let s = scene(
                 settings(320, 240, shading),
                 camera,
@@ -94,7 +99,9 @@ fn rendering_again_into_the_same_frame_allocates_nothing() {
             assert_eq!(
                 ALLOCATIONS.load(Ordering::Relaxed),
                 0,
-                "allocations in the second {shading:?} frame with {threads} threads"
+                "allocations in the second {shading:?} frame with {threads} threads (vertex \
+                 colours: {})",
+                sphere.has_colors()
             );
         }
     }
