@@ -943,7 +943,20 @@ impl PyObject3d {
         {
             return Ok(cached.clone());
         }
-        let applied = Arc::new(normals::apply((*mesh.core()?).clone(), mode));
+        let core = mesh.core()?;
+        // As a scene file's object: an STL file's welded vertices (it has no normals) are
+        // smoothed only within the quick look's crease angle, so a CAD part keeps its edges.
+        let stl = matches!(&mesh.source, Source::File(p)
+            if litpipe_io::mesh_file::Format::of_path(p) == Some(litpipe_io::mesh_file::Format::Stl));
+        let applied = Arc::new(if stl && self.normals.is_none() && !core.has_normals() {
+            normals::with_creases(
+                &core,
+                NormalMode::Average,
+                litpipe_io::QUICK_LOOK_CREASE_DEGREES,
+            )
+        } else {
+            normals::apply((*core).clone(), mode)
+        });
         *guard = Some((mode, applied.clone()));
         Ok(applied)
     }

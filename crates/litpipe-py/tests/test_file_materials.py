@@ -339,6 +339,24 @@ def test_real_files_render_as_the_cli_renders_them(cli, real_meshes, tmp_path, r
     assert np.array_equal(litpipe.Scene.from_mesh(mesh, width=200, height=150).render(), look)
 
 
+def test_an_stl_object_keeps_its_creases_as_in_a_scene_file(cli, real_meshes, tmp_path):
+    # A scene file's STL object without normals is smoothed within the quick look's crease
+    # angle (60 degrees); Object(path) and Object(Mesh.from_file(path)) are the same object.
+    path = (real_meshes / "stl/Spider_binary.stl").resolve()
+    mesh = litpipe.Mesh.from_file(path)
+    scene_file = tmp_path / "stl.toml"
+    scene_file.write_text(framing_toml(mesh, f'\n[[objects]]\nmesh = "{path.as_posix()}"\n'))
+    expected = cli_render(cli, tmp_path, str(scene_file))
+    scene = litpipe.Scene.from_toml(scene_file)
+    assert np.array_equal(scene.render(), expected)
+    for source in (path, mesh):
+        scene.objects = [litpipe.Object(source)]
+        assert np.array_equal(scene.render(), expected)
+    # Averaged across every edge instead, it is another image.
+    scene.objects = [litpipe.Object(path, normals="average")]
+    assert not np.array_equal(scene.render(), expected)
+
+
 def test_to_meshio_carries_colours_and_uvs(tmp_path):
     rng = np.random.default_rng(3)
     vertices = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
