@@ -94,10 +94,20 @@ pub struct RenderSettings {
     pub encoding: Encoding,
     /// Whether `f_att` scales the specular term too (true) or only the diffuse (the lecture).
     pub attenuate_specular: bool,
+    /// Coverage and depth samples per pixel: 1 (the pixel centre), 2, 4, 8 or 16 at the
+    /// standard Direct3D/Vulkan positions; the pixel is the mean of its samples' clamped
+    /// colours in linear light (`pipeline::raster_ms`).
+    pub samples: u32,
+    /// Whether the frame carries an alpha plane: the fraction of covered samples, with the
+    /// colour the mean over the covered samples only (straight alpha, not premultiplied).
+    pub alpha: bool,
 }
 
 /// The largest accepted image side.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// The sample counts `RenderSettings::samples` takes.
+pub const SAMPLE_COUNTS: [u32; 5] = [1, 2, 4, 8, 16];
 
 impl Default for RenderSettings {
     fn default() -> Self {
@@ -113,6 +123,8 @@ impl Default for RenderSettings {
             viewer: Viewer::Local,
             encoding: Encoding::Linear,
             attenuate_specular: true,
+            samples: 1,
+            alpha: false,
         }
     }
 }

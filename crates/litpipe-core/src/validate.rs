@@ -94,6 +94,12 @@ pub fn scene(scene: &Scene) -> Result<(), SceneError> {
         }
     }
     finite3("render.background", r.background)?;
+    if !crate::scene::SAMPLE_COUNTS.contains(&r.samples) {
+        return Err(err(
+            "render.samples",
+            format!("must be 1, 2, 4, 8 or 16, got {}", r.samples),
+        ));
+    }
 
     let c = &scene.camera;
     finite3("camera.eye", c.eye)?;
@@ -244,6 +250,12 @@ mod tests {
         assert_eq!(
             scene(&s).unwrap_err().to_string(),
             "render.width: must be in 1..=16384, got 0"
+        );
+        let mut s = Scene::default();
+        s.render.samples = 3;
+        assert_eq!(
+            scene(&s).unwrap_err().to_string(),
+            "render.samples: must be 1, 2, 4, 8 or 16, got 3"
         );
         let mut s = Scene::default();
         s.camera.near = f32::NAN;

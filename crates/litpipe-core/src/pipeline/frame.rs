@@ -191,6 +191,8 @@ pub(crate) struct FrameTarget {
     pub(super) normal: *mut f32,
     /// Emission, ambient, diffuse, specular, chosen light.
     pub(super) terms: [*mut f32; 5],
+    /// Coverage as alpha bytes (`RenderSettings::alpha`), written by `shade::resolve`.
+    pub(super) alpha: *mut u8,
 }
 
 // Safety: every tile writes a disjoint set of pixels (see `FrameTarget::write`).
@@ -208,6 +210,18 @@ impl FrameTarget {
     pub unsafe fn color_row(&self, y: usize, x: usize, n: usize) -> &mut [u8] {
         // Safety: guaranteed by the caller.
         unsafe { std::slice::from_raw_parts_mut(self.color.add(3 * (y * self.width + x)), 3 * n) }
+    }
+
+    /// Sets the alpha byte of pixel `(x, y)`, if the frame has an alpha plane.
+    ///
+    /// # Safety
+    /// As [`FrameTarget::write`].
+    #[inline]
+    pub unsafe fn write_alpha(&self, x: usize, y: usize, alpha: u8) {
+        if !self.alpha.is_null() {
+            // Safety: guaranteed by the caller.
+            unsafe { *self.alpha.add(y * self.width + x) = alpha };
+        }
     }
 
     /// Writes pixel `(x, y)` to every plane the frame has.

@@ -62,6 +62,7 @@ pub(crate) mod viewport;
 pub(crate) mod clip;
 pub mod output;
 pub(crate) mod raster;
+pub(crate) mod raster_ms;
 pub(crate) mod setup;
 pub(crate) mod shade;
 pub(crate) mod vertex;
@@ -109,8 +110,15 @@ pub struct Frame {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// RGB bytes, row 0 at the top, `3 * width * height` of them.
+    /// RGB bytes, row 0 at the top, `3 * width * height` of them. With several samples per
+    /// pixel, the mean of the samples' clamped colours in linear light, encoded; with
+    /// [`Frame::alpha`], the mean over the covered samples only.
     pub color: Vec<u8>,
+    /// With `RenderSettings::alpha`: one byte per pixel, `round(255 covered / samples)`, the
+    /// fraction of the pixel's samples that a triangle covers (straight alpha: the colour is
+    /// not premultiplied, and composited over the background in linear light it gives the
+    /// image without alpha).
+    pub alpha: Option<Vec<u8>>,
     /// Unclamped linear RGB, if requested.
     pub linear: Option<Vec<f32>>,
     /// Window depth, if requested.
@@ -128,6 +136,16 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// The RGBA bytes, `4 * width * height` of them (alpha 255 where there is no alpha plane).
+    pub fn rgba(&self) -> Vec<u8> {
+        let alpha = |i: usize| self.alpha.as_ref().map_or(255, |a| a[i]);
+        self.color
+            .chunks_exact(3)
+            .enumerate()
+            .flat_map(|(i, c)| [c[0], c[1], c[2], alpha(i)])
+            .collect()
+    }
+
     /// The bytes of pixel `(x, y)`.
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         let i = 3 * (y as usize * self.width as usize + x as usize);
@@ -333,11 +351,13 @@ impl Renderer {
     }
 }
 
-/// One worker's memory for the tile stage: the rasterizer's buffers, and shading's G-buffer
-/// for Phong and Gouraud shading many pixels at a time.
+/// One worker's memory for the tile stage: the rasterizer's buffers, shading's G-buffer
+/// for Phong and Gouraud shading many pixels at a time, and the sample planes of a
+/// multisampled frame (none until one is rendered).
 struct TileScratch {
     raster: raster::TileBuffers,
     gbuffer: shade::GBuffer,
+    samples: raster_ms::SampleBuffers,
 }
 
 impl TileScratch {
@@ -345,6 +365,7 @@ impl TileScratch {
         TileScratch {
             raster: raster::TileBuffers::new(),
             gbuffer: shade::GBuffer::new(),
+            samples: raster_ms::SampleBuffers::new(),
         }
     }
 }
@@ -421,6 +442,7 @@ fn render_frame(
     // Every pixel of every plane is written below, so old contents need no clearing.
     frame.color.resize(3 * n_pixels, 0);
     reuse(&mut frame.linear, outputs.linear, 3 * n_pixels);
+    reuse(&mut frame.alpha, ctx.settings.alpha, n_pixels);
     reuse(&mut frame.depth, outputs.depth, n_pixels);
     reuse(&mut frame.coverage, outputs.coverage, n_pixels);
     reuse(&mut frame.position, outputs.position, 3 * n_pixels);
@@ -467,6 +489,10 @@ fn render_frame(
             .normal
             .as_mut()
             .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
+        alpha: frame
+            .alpha
+            .as_mut()
+            .map_or(std::ptr::null_mut(), |v| v.as_mut_ptr()),
         terms: match frame.terms.as_mut() {
             None => [std::ptr::null_mut(); 5],
             Some(t) => [
@@ -493,6 +519,8 @@ fn render_frame(
         Shading::Gouraud => [&vertices.color_front, &[]],
         Shading::Phong => [&vertices.eye_position, &vertices.eye_normal],
     };
+    let (samples, alpha) = (ctx.settings.samples, ctx.settings.alpha);
+    let multisample = samples > 1;
     let shade_one = |tile: usize| {
         // Safety of the lock: each worker only ever takes its own buffers.
         let worker = rayon::current_thread_index()
@@ -509,27 +537,56 @@ fn render_frame(
         // A tile no triangle touches is background: no buffers to clear, nothing to shade.
         if outputs.wants_only_color() && chunks.iter().all(|c| c.bins.tile(tile).is_empty()) {
             shade::fill_background(&inputs, rect, &target);
+            if alpha {
+                shade::resolve::write_alpha(rect, None, &target);
+            }
             return 0;
         }
         let mut guard = tiles[worker].lock().unwrap_or_else(|e| e.into_inner());
         let TileScratch {
             raster: buf,
             gbuffer,
+            samples: sample_buffers,
         } = &mut *guard;
-        raster::raster_tile(
-            ctx.simd,
-            chunks,
-            (tile, rect),
-            buf,
-            outputs.coverage,
-            attributes,
-        );
+        if multisample {
+            // Coverage and depth per sample, then the pixel-level buffers the tile paths
+            // shade: the pixels one triangle covers whole, and the mixed ones listed.
+            buf.binned = chunks.iter().map(|c| c.bins.tile(tile).len()).sum();
+            raster_ms::raster_tile_ms(
+                ctx.simd,
+                chunks,
+                (tile, rect),
+                sample_buffers,
+                samples,
+                outputs.coverage,
+            );
+            raster_ms::classify(sample_buffers, samples, rect, buf);
+        } else {
+            raster::raster_tile(
+                ctx.simd,
+                chunks,
+                (tile, rect),
+                buf,
+                outputs.coverage,
+                attributes,
+            );
+        }
         shade::shade_tile(&inputs, rect, buf, gbuffer, &target, outputs);
+        if alpha {
+            shade::resolve::write_alpha(rect, Some(&buf.id), &target);
+        }
+        let mut mixed = 0;
+        if multisample {
+            shade::resolve::resolve_tile(&inputs, rect, sample_buffers, buf, &target, outputs);
+            mixed = sample_buffers.mixed.len();
+        }
         // Counted in u32, which vectorises (a usize count does not, on baseline x86-64).
-        buf.id
-            .iter()
-            .map(|&id| u32::from(id != raster::NO_TRIANGLE))
-            .sum::<u32>() as usize
+        mixed
+            + buf
+                .id
+                .iter()
+                .map(|&id| u32::from(id != raster::NO_TRIANGLE))
+                .sum::<u32>() as usize
     };
     // Rayon splits the tiles into halves, quarters and so on, each thread working through a
     // contiguous stretch of the image (neighbouring tiles share set-up records and frame rows

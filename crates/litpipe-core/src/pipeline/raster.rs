@@ -307,7 +307,7 @@ fn raster_tile_with<const AVX2: bool>(
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-unsafe fn avx2_window<const EDGES: bool>(
+pub(crate) unsafe fn avx2_window<const EDGES: bool>(
     buf: &mut TileBuffers,
     at: usize,
     first: usize,
@@ -368,34 +368,34 @@ unsafe fn avx2_window<const EDGES: bool>(
 /// row's edge functions shifted to whole pixels. Wrapping, because the windows also compute
 /// pixels past the row's end, which may overflow and are masked; within a row nothing does.
 #[inline(always)]
-fn inside(q: [i32; 3], a: [i32; 3], k: i32) -> bool {
+pub(crate) fn inside(q: [i32; 3], a: [i32; 3], k: i32) -> bool {
     let e = |j: usize| q[j].wrapping_add(a[j].wrapping_mul(k));
     (e(0) | e(1) | e(2)) >= 0
 }
 
 /// Pixels of a wide row the rasterizer tests and writes at once; the tile buffers have this
 /// many entries of padding, which the narrow rows' windows of `SPAN_MIN` fit in too.
-const WINDOW: usize = 16;
+pub(crate) const WINDOW: usize = 16;
 const _: () = assert!(SPAN_MIN <= WINDOW);
 
 /// How many triangles ahead [`raster_tile`] prefetches.
-const PREFETCH_AHEAD: usize = 8;
+pub(crate) const PREFETCH_AHEAD: usize = 8;
 
 /// Asks the CPU to bring `t` (the cache lines of its first 128 bytes) towards the caches.
 #[inline(always)]
-fn prefetch<T>(t: &T) {
+pub(crate) fn prefetch<T>(t: &T) {
     let p = (t as *const T).cast::<u8>();
     prefetch_line(p);
     prefetch_line(p.wrapping_add(64));
 }
 
 /// Rows at most this wide test each pixel; wider ones solve for their covered span.
-const SPAN_MIN: usize = 8;
+pub(crate) const SPAN_MIN: usize = 8;
 
 /// The `k` in `0..n` where `q_i + a_i k >= 0` for every edge `i`, which is an interval
 /// because each condition is a half-line in `k`.
 #[inline(always)]
-fn covered_span(q: [i32; 3], a: [i32; 3], n: usize) -> std::ops::Range<usize> {
+pub(crate) fn covered_span(q: [i32; 3], a: [i32; 3], n: usize) -> std::ops::Range<usize> {
     let (mut lo, mut hi) = (0i64, n as i64 - 1);
     for (q, a) in q.into_iter().zip(a) {
         let (q, a) = (q as i64, a as i64);

@@ -24,9 +24,10 @@ impl Bins {
     }
 }
 
-/// Appends `(tile, local)` for every tile the triangle may cover.
+/// Appends `(tile, local)` for every tile the triangle may cover; with `MS` (several samples
+/// per pixel) the corner test allows for samples up to half a pixel from the centres.
 #[inline(always)]
-pub(super) fn bin_triangle(
+pub(super) fn bin_triangle<const MS: bool>(
     tri: &TriSetup,
     viewport: &Viewport,
     local: u16,
@@ -49,7 +50,13 @@ pub(super) fn bin_triangle(
             let outside = tri.edges.iter().enumerate().any(|(i, e)| {
                 let x = if e.a > 0 { px1 } else { px0 };
                 let y = if e.b > 0 { py1 } else { py0 };
-                e.at_pixel(x, y) + tri.bias(i) < 0
+                // A sample is at most half a pixel (128 units) from its centre in x and y.
+                let slack = if MS {
+                    128 * (e.a.unsigned_abs() as i64 + e.b.unsigned_abs() as i64)
+                } else {
+                    0
+                };
+                e.at_pixel(x, y) + tri.bias(i) + slack < 0
             });
             if !outside {
                 pairs.push((ty * viewport.tiles_x + tx, local));

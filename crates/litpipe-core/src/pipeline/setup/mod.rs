@@ -123,7 +123,9 @@ pub(crate) struct TriSetup {
     /// Index into `Chunk::clipped_bary`, or [`NOT_CLIPPED`].
     pub clipped: u32,
     /// Bit `i`: edge `i` is not a top or left edge; bit 3: the triangle faces away; bit 4:
-    /// vertices 1 and 2 were swapped.
+    /// vertices 1 and 2 were swapped; bits 5 and 6: with several samples per pixel, the
+    /// interpolation's origin ([`TriSetup::origin`]) is one pixel right of, and one below, the
+    /// box's corner.
     flags: u8,
     /// For a triangle whose bounding box holds at most 2 x 2 pixel centres, the ones it
     /// covers: bit `2 dy + dx` for pixel `(x0 + dx, y0 + dy)`; 0 for a larger triangle. The
@@ -143,6 +145,18 @@ impl TriSetup {
     #[inline(always)]
     pub fn bbox(&self) -> [i32; 4] {
         self.bbox.map(i32::from)
+    }
+
+    /// The pixel the attribute planes of shading start from: the corner of the box of pixel
+    /// centres the triangle can cover, also with several samples per pixel (whose box may
+    /// reach a pixel further left and up), so that a pixel is interpolated with the same bits
+    /// whatever the sample count.
+    #[inline(always)]
+    pub fn origin(&self) -> [i32; 2] {
+        [
+            i32::from(self.bbox[0]) + i32::from((self.flags >> 5) & 1),
+            i32::from(self.bbox[1]) + i32::from((self.flags >> 6) & 1),
+        ]
     }
 
     /// The top-left rule's bias of edge `i`: 0 for a top or left edge, -1 otherwise.
@@ -204,6 +218,23 @@ pub(crate) fn setup_chunk(
     triangles: Triangles,
     out: &mut Chunk,
 ) {
+    if ctx.settings.samples > 1 {
+        // Multisampling: boxes and culls by the samples rather than the pixel centres.
+        match ctx.simd {
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx512 => {
+                // Safety: a renderer only selects a level its CPU supports.
+                unsafe { setup_chunk_ms_avx512(range, ctx, viewport, vertices, triangles, out) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx2 => {
+                // Safety: as above.
+                unsafe { setup_chunk_ms_avx2(range, ctx, viewport, vertices, triangles, out) }
+            }
+            _ => setup_chunk_with::<true>(range, ctx, viewport, vertices, triangles, out),
+        }
+        return;
+    }
     match ctx.simd {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 => {
@@ -215,7 +246,7 @@ pub(crate) fn setup_chunk(
             // Safety: as above.
             unsafe { setup_chunk_avx2(range, ctx, viewport, vertices, triangles, out) }
         }
-        _ => setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
+        _ => setup_chunk_with::<false>(range, ctx, viewport, vertices, triangles, out),
     }
 }
 
@@ -228,14 +259,29 @@ simd_fns! {
         triangles: Triangles,
         out: &mut Chunk,
     ) {
-        avx2: setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
-        avx512: setup_chunk_with(range, ctx, viewport, vertices, triangles, out),
+        avx2: setup_chunk_with::<false>(range, ctx, viewport, vertices, triangles, out),
+        avx512: setup_chunk_with::<false>(range, ctx, viewport, vertices, triangles, out),
     }
 }
 
-/// [`setup_chunk`]'s body.
+simd_fns! {
+    fn (setup_chunk_ms_avx2, setup_chunk_ms_avx512)(
+        range: std::ops::Range<usize>,
+        ctx: &FrameContext,
+        viewport: &Viewport,
+        vertices: &VertexStream,
+        triangles: Triangles,
+        out: &mut Chunk,
+    ) {
+        avx2: setup_chunk_with::<true>(range, ctx, viewport, vertices, triangles, out),
+        avx512: setup_chunk_with::<true>(range, ctx, viewport, vertices, triangles, out),
+    }
+}
+
+/// [`setup_chunk`]'s body; `MS`: the frame has more than one sample per pixel
+/// ([`setup_triangle_with`]).
 #[inline(always)]
-fn setup_chunk_with(
+fn setup_chunk_with<const MS: bool>(
     range: std::ops::Range<usize>,
     ctx: &FrameContext,
     viewport: &Viewport,
@@ -304,14 +350,14 @@ fn setup_chunk_with(
                 if codes[0] | codes[1] | codes[2] == 0 {
                     // Inside the guard band and the depth range: projected once per vertex already.
                     let s = &vertices.screen;
-                    if let Some(tri) = setup_triangle(
+                    if let Some(tri) = setup_triangle_with::<MS>(
                         [&s[i0], &s[i1], &s[i2]],
                         viewport,
                         mirrored,
                         cull,
                         (o as u32, corner_ids),
                     ) {
-                        bin_triangle(&tri, viewport, before as u16, &mut out.pairs);
+                        bin_triangle::<MS>(&tri, viewport, before as u16, &mut out.pairs);
                         out.tris.push(tri);
                         if gouraud {
                             vertices.mark_needed(corner_ids);
@@ -326,7 +372,7 @@ fn setup_chunk_with(
                         let [Some(a), Some(b), Some(c)] = projected else {
                             continue;
                         };
-                        let Some(mut tri) = setup_triangle(
+                        let Some(mut tri) = setup_triangle_with::<MS>(
                             [&a, &b, &c],
                             viewport,
                             mirrored,
@@ -341,7 +387,7 @@ fn setup_chunk_with(
                         }
                         tri.clipped = out.clipped_bary.len() as u32;
                         out.clipped_bary.push(bary);
-                        bin_triangle(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
+                        bin_triangle::<MS>(&tri, viewport, out.tris.len() as u16, &mut out.pairs);
                         out.tris.push(tri);
                         if gouraud {
                             vertices.mark_needed(corner_ids);
@@ -411,13 +457,34 @@ fn bias(flags: u8, i: usize) -> i64 {
     -(((flags >> i) & 1) as i64)
 }
 
+/// How far samples reach from a pixel centre in sub-pixel units: `[left/up, right/down]`,
+/// 8/16 and 7/16 of a pixel (the standard patterns' extremes, `raster_ms::SAMPLES`).
+pub(crate) const MS_REACH: [i64; 2] = [8 * 16, 7 * 16];
+
 /// `TriSetup::flags` bit: vertices 1 and 2 were swapped to make the area positive.
 const SWAPPED: u8 = 16;
 
 /// Snaps, culls and builds the edge functions of one projected triangle; `id` is its object
-/// and the original triangle's vertices in the vertex stream.
+/// and the original triangle's vertices in the vertex stream. One sample per pixel (for the
+/// tests; the frame's setup calls [`setup_triangle_with`]).
+#[cfg(test)]
 #[inline(always)]
 pub(super) fn setup_triangle(
+    screen: [&ScreenVertex; 3],
+    viewport: &Viewport,
+    mirrored: bool,
+    cull: Cull,
+    id: (u32, [u32; 3]),
+) -> Option<TriSetup> {
+    setup_triangle_with::<false>(screen, viewport, mirrored, cull, id)
+}
+
+/// [`setup_triangle`]; with `MS` (several samples per pixel) the bounding box holds every
+/// pixel one of whose samples can be inside (samples lie within 8/16 px of the centre, see
+/// `raster_ms::SAMPLES`), and the culls by pixel centres are skipped (a triangle may cover
+/// samples and no centre; `small` stays 0).
+#[inline(always)]
+pub(super) fn setup_triangle_with<const MS: bool>(
     screen: [&ScreenVertex; 3],
     viewport: &Viewport,
     mirrored: bool,
@@ -450,10 +517,29 @@ pub(super) fn setup_triangle(
     // divisions by ONE.
     let min = |d: usize| fixed[0][d].min(fixed[1][d]).min(fixed[2][d]);
     let max = |d: usize| fixed[0][d].max(fixed[1][d]).max(fixed[2][d]);
-    let first = |v: i32| (v - HALF as i32 + ONE as i32 - 1) >> SUBPIXEL_BITS;
-    let last = |v: i32| (v - HALF as i32) >> SUBPIXEL_BITS;
+    // With several samples (`MS`): pixels whose sample offsets, -8/16..=7/16 px from the
+    // centre (`MS_REACH`), reach `[min, max]`: `256 x + 128 - 128 <= max` and
+    // `256 x + 128 + 112 >= min`.
+    let (reach_lo, reach_hi) = if MS {
+        (MS_REACH[0] as i32, MS_REACH[1] as i32)
+    } else {
+        (0, 0)
+    };
+    let first = |v: i32| (v - HALF as i32 - reach_hi + ONE as i32 - 1) >> SUBPIXEL_BITS;
+    let last = |v: i32| (v - HALF as i32 + reach_lo) >> SUBPIXEL_BITS;
     let x0 = first(min(0)).max(0);
     let y0 = first(min(1)).max(0);
+    // The single-sample box's corner, which is the planes' origin (`TriSetup::origin`): 0 or
+    // 1 pixel from the multisample box's.
+    let origin_moved = if MS {
+        let first_centre = |v: i32| (v - HALF as i32 + ONE as i32 - 1) >> SUBPIXEL_BITS;
+        let dx = first_centre(min(0)).max(0) - x0;
+        let dy = first_centre(min(1)).max(0) - y0;
+        debug_assert!((0..=1).contains(&dx) && (0..=1).contains(&dy));
+        (dx as u8) << 5 | (dy as u8) << 6
+    } else {
+        0
+    };
     let x1 = last(max(0)).min(viewport.width as i32 - 1);
     let y1 = last(max(1)).min(viewport.height as i32 - 1);
     if x0 > x1 || y0 > y1 {
@@ -476,7 +562,8 @@ pub(super) fn setup_triangle(
         | not_top_left(fixed[2], fixed[0]) << 1
         | not_top_left(fixed[0], fixed[1]) << 2
         | u8::from(back_facing) << 3
-        | swapped;
+        | swapped
+        | origin_moved;
     // A triangle whose box holds at most 2 x 2 pixel centres (most of a dense mesh's) is
     // tested at each of them: one that covers none is dropped here, before it costs a
     // set-up record, bin entries and a visit in the tile stage. The same test as the
@@ -486,7 +573,7 @@ pub(super) fn setup_triangle(
     // than with a branch per test, on the regular 1M sphere 3-7% slower. (Testing the empty
     // box without a branch as well gave the bunny 13% and cost the sphere 13%.)
     let mut small = 0;
-    if x1 - x0 <= 1 && y1 - y0 <= 1 {
+    if !MS && x1 - x0 <= 1 && y1 - y0 <= 1 {
         small = small_coverage(&edges, flags, [x0, y0, x1, y1]);
         if small == 0 {
             return None; // No pixel centre covered.

@@ -91,6 +91,16 @@ impl TriColors {
         let inv = if self.perspective { 1.0 / n.w } else { 1.0 };
         n.truncate() * inv
     }
+
+    /// The unclamped colour at `(fx, fy)` pixels from the centre of pixel `(x, y)` (a sample
+    /// of a multisampled pixel, `resolve`): [`TriColors::at`] at moved offsets.
+    #[inline]
+    pub(super) fn at_moved(&self, x: i32, y: i32, (fx, fy): (f32, f32)) -> Vec3 {
+        let (dx, dy) = self.offsets(x, y);
+        let n = self.numerators(dx + fx, dy + fy);
+        let inv = if self.perspective { 1.0 / n.w } else { 1.0 };
+        n.truncate() * inv
+    }
 }
 
 /// Gouraud: the vertex colours lit for the side of the surface `tri` shows.

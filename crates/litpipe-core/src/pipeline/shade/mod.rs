@@ -29,6 +29,7 @@ mod gbuffer;
 mod gouraud;
 mod phong;
 mod planes;
+pub(crate) mod resolve;
 mod runs;
 
 pub(crate) use encode::fill_background;

@@ -74,8 +74,7 @@ pub(crate) struct WeightPlanes {
 impl WeightPlanes {
     #[inline(always)]
     pub(crate) fn new(tri: &TriSetup, interpolation: Interpolation) -> Self {
-        let [x0, y0, ..] = tri.bbox();
-        let origin = [x0, y0];
+        let origin = tri.origin();
         let scale = tri.inv_area2 as f64;
         let at = |e: &setup::Edge| (e.at_pixel(origin[0], origin[1]) as f64 * scale) as f32;
         // A pixel's step, `(256 d) scale`, as `d (256 scale)`: both products are exact

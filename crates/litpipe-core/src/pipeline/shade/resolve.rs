@@ -1,0 +1,301 @@
+//! Multisampling's resolve, and the alpha plane.
+//!
+//! A tile's pixels whose samples one triangle covers (or none) were shaded by the tile paths
+//! exactly as single-sample pixels (`raster_ms`). Here each mixed pixel (samples of more than
+//! one triangle, or of a triangle and the background) is shaded once per triangle that covers
+//! any of its samples, with the per-pixel reference functions ([`shade_pixel`],
+//! [`shade_sample`], [`geometry`]) or their forms at a sample, then:
+//!
+//! - colour: each sample's colour clamped to `[0, 1]` (a triangle's colour once, weighted by
+//!   the number of its samples; uncovered samples are the background), the mean taken in linear
+//!   light and then encoded. With alpha, the mean over the covered samples only (straight
+//!   alpha), so that `alpha C + (1 - alpha) background`, in linear light, is the colour without
+//!   alpha;
+//! - the unclamped linear colour and the term images: the same weighted mean, unclamped (the
+//!   background counts as the background in `linear` and as zero terms, as a background pixel
+//!   has them), so the terms still add up to the linear colour where the samples are covered;
+//! - depth: the nearest sample's (the least); position and normal: those of the nearest
+//!   sample's triangle at its shading point; coverage: the largest count of any sample.
+//!
+//! Where a triangle is shaded: at the pixel centre when the centre is inside it (by the
+//! rasterizer's own edge test with the top-left rule), which is where a single sample would
+//! shade it; otherwise at its covered sample nearest the centre (the lowest in the pattern's
+//! order among equally near ones). A covered sample is inside the triangle, so no attribute is
+//! extrapolated beyond it (a GPU shading at the centre would extrapolate, which is why GPUs
+//! offer centroid sampling); the nearest one keeps the point as close as possible to the centre.
+
+use super::gouraud::TriColors;
+use super::phong::TriGeometry;
+use super::planes::{Corners, WeightPlanes};
+use super::{ShadeInputs, geometry, material_of, shade_pixel, shade_sample};
+use crate::lighting::{Sample, Terms, illuminate, illuminate_sample};
+use crate::pipeline::frame::{FrameTarget, Outputs, PixelOut};
+use crate::pipeline::output;
+use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
+use crate::pipeline::raster_ms::{SampleBuffers, pattern};
+use crate::pipeline::setup::{Chunk, TriSetup};
+use crate::pipeline::viewport::TILE;
+use crate::scene::Shading;
+use glam::Vec3;
+
+/// Writes the alpha of every pixel of `rect` from the pixel-level ids: 255 where a triangle
+/// covers the pixel (every sample), 0 where none does. `resolve_tile` then writes the mixed
+/// pixels' own.
+pub(crate) fn write_alpha(rect: Rect, ids: Option<&[u32]>, target: &FrameTarget) {
+    for y in rect[1]..=rect[3] {
+        let row = ((y - rect[1]) as u32 * TILE) as usize;
+        for x in rect[0]..=rect[2] {
+            let covered = ids.is_some_and(|ids| ids[row + (x - rect[0]) as usize] != NO_TRIANGLE);
+            // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y`
+            // lie inside the image (`rect` is clamped to it).
+            unsafe { target.write_alpha(x as usize, y as usize, if covered { 255 } else { 0 }) };
+        }
+    }
+}
+
+/// Shades, averages and writes every mixed pixel of the tile (see the module's introduction),
+/// after the tile paths wrote the others.
+pub(crate) fn resolve_tile(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    sb: &SampleBuffers,
+    buf: &TileBuffers,
+    target: &FrameTarget,
+    outputs: Outputs,
+) {
+    let ctx = inputs.ctx;
+    let settings = &ctx.settings;
+    let pattern = pattern(settings.samples);
+    let planes = &sb.planes[..pattern.len()];
+    let inv = 1.0 / pattern.len() as f32;
+    let background = settings.background;
+    let want_geometry = outputs.position || outputs.normal;
+    for &at in &sb.mixed {
+        let at = at as usize;
+        let x = rect[0] + (at % TILE as usize) as i32;
+        let y = rect[1] + (at / TILE as usize) as i32;
+        // The triangles of the pixel's samples in the order of their first sample: id, the
+        // samples it covers as bits.
+        let mut tris = [(NO_TRIANGLE, 0u16); 16];
+        let (mut n, mut uncovered) = (0, 0);
+        let (mut nearest_depth, mut nearest) = (f32::INFINITY, 0);
+        for (s, plane) in planes.iter().enumerate() {
+            let id = plane.id[at];
+            if id == NO_TRIANGLE {
+                uncovered += 1;
+                continue;
+            }
+            let k = match tris[..n].iter().position(|t| t.0 == id) {
+                Some(k) => k,
+                None => {
+                    tris[n].0 = id;
+                    n += 1;
+                    n - 1
+                }
+            };
+            tris[k].1 |= 1 << s;
+            if plane.depth[at] < nearest_depth {
+                (nearest_depth, nearest) = (plane.depth[at], k);
+            }
+        }
+        let mut px = PixelOut {
+            bytes: [0; 3],
+            linear: Vec3::ZERO,
+            depth: buf.depth[at],
+            coverage: buf.coverage[at],
+            position: Vec3::ZERO,
+            normal: Vec3::ZERO,
+            sample: Sample::default(),
+        };
+        // The clamped colours' weighted sum, and the last one.
+        let (mut clamped, mut last) = (Vec3::ZERO, Vec3::ZERO);
+        for (k, &(id, mask)) in tris[..n].iter().enumerate() {
+            let (chunk, tri) = inputs.lookup(id);
+            let moved = shading_point(tri, x, y, pattern, mask);
+            let linear = if ctx.terms {
+                let sample = sample_at(inputs, id, x, y, moved);
+                add_sample(&mut px.sample, &sample, mask.count_ones() as f32);
+                match settings.shading {
+                    Shading::Gouraud => shade_at(inputs, id, x, y, moved),
+                    Shading::Flat | Shading::Phong => sample.terms.total(),
+                }
+            } else {
+                shade_at(inputs, id, x, y, moved)
+            };
+            let w = mask.count_ones() as f32;
+            last = unit3(linear);
+            clamped += w * last;
+            px.linear += w * linear;
+            if want_geometry && k == nearest {
+                (px.position, px.normal) = geometry_at(inputs, chunk, tri, x, y, moved);
+            }
+        }
+        let covered = pattern.len() - uncovered;
+        let bg = uncovered as f32;
+        let color = if settings.alpha && n == 1 {
+            // One triangle's samples: its colour, exactly.
+            last
+        } else if settings.alpha {
+            clamped / covered as f32
+        } else {
+            (clamped + bg * unit3(background)) * inv
+        };
+        px.bytes = output::encode(color, settings.encoding);
+        px.linear = (px.linear + bg * background) * inv;
+        scale_sample(&mut px.sample, inv);
+        // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y` lie
+        // inside the image (`rect` is clamped to it).
+        unsafe {
+            target.write(x as usize, y as usize, &px);
+            target.write_alpha(x as usize, y as usize, output::byte(covered as f32 * inv));
+        }
+    }
+}
+
+/// `clamp(c, 0, 1)` per channel, as the output stage clamps.
+#[inline]
+fn unit3(c: Vec3) -> Vec3 {
+    Vec3::new(output::unit(c.x), output::unit(c.y), output::unit(c.z))
+}
+
+/// `sum += w s`, part by part.
+fn add_sample(sum: &mut Sample, s: &Sample, w: f32) {
+    let t = &mut sum.terms;
+    t.emission += w * s.terms.emission;
+    t.ambient += w * s.terms.ambient;
+    t.diffuse += w * s.terms.diffuse;
+    t.specular += w * s.terms.specular;
+    sum.light += w * s.light;
+}
+
+/// `s *= k`, part by part.
+fn scale_sample(s: &mut Sample, k: f32) {
+    let Terms {
+        emission,
+        ambient,
+        diffuse,
+        specular,
+    } = &mut s.terms;
+    for v in [emission, ambient, diffuse, specular, &mut s.light] {
+        *v *= k;
+    }
+}
+
+/// Where triangle `tri`, covering the samples `mask` of pixel `(x, y)`, is shaded: the offset
+/// from the centre in sixteenths of a pixel, `[0, 0]` when the centre is inside it (the edge
+/// test with the top-left rule), else its covered sample nearest the centre.
+pub(crate) fn shading_point(
+    tri: &TriSetup,
+    x: i32,
+    y: i32,
+    pattern: &[[i8; 2]],
+    mask: u16,
+) -> [i8; 2] {
+    let centre_inside = (0..3).all(|i| tri.edges[i].at_pixel(x, y) + tri.bias(i) >= 0);
+    if centre_inside {
+        return [0, 0];
+    }
+    let distance = |p: [i8; 2]| p[0] as i32 * p[0] as i32 + p[1] as i32 * p[1] as i32;
+    let mut best = [0, 0];
+    let mut best_distance = i32::MAX;
+    for (s, &p) in pattern.iter().enumerate() {
+        if mask & (1 << s) != 0 && distance(p) < best_distance {
+            (best, best_distance) = (p, distance(p));
+        }
+    }
+    best
+}
+
+/// A sample offset in pixels.
+#[inline]
+fn pixels(moved: [i8; 2]) -> (f32, f32) {
+    (moved[0] as f32 / 16.0, moved[1] as f32 / 16.0)
+}
+
+/// [`shade_pixel`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`: at the
+/// centre, `shade_pixel` itself.
+pub(crate) fn shade_at(inputs: &ShadeInputs, id: u32, x: i32, y: i32, moved: [i8; 2]) -> Vec3 {
+    if moved == [0, 0] {
+        return shade_pixel(inputs, id, x, y);
+    }
+    let ctx = inputs.ctx;
+    let (chunk, tri) = inputs.lookup(id);
+    match ctx.settings.shading {
+        Shading::Flat => shade_pixel(inputs, id, x, y),
+        Shading::Gouraud => TriColors::new(inputs, chunk, tri).at_moved(x, y, pixels(moved)),
+        Shading::Phong => {
+            let (p, n) = geometry_at(inputs, chunk, tri, x, y, moved);
+            illuminate(
+                p,
+                n,
+                &ctx.materials[material_of(inputs, tri) as usize],
+                ctx.ambient,
+                &ctx.lights,
+                &ctx.model,
+            )
+        }
+    }
+}
+
+/// [`geometry`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`.
+pub(crate) fn geometry_at(
+    inputs: &ShadeInputs,
+    chunk: &Chunk,
+    tri: &TriSetup,
+    x: i32,
+    y: i32,
+    moved: [i8; 2],
+) -> (Vec3, Vec3) {
+    if moved == [0, 0] {
+        return geometry(inputs, chunk, tri, x, y);
+    }
+    let g = TriGeometry::new(inputs, chunk, tri);
+    let (dx, dy) = g.planes.offsets(x, y);
+    let (fx, fy) = pixels(moved);
+    let (p, n) = g
+        .planes
+        .splat::<f32>()
+        .position_normal(dx + fx, dy + fy, g.planes.perspective);
+    (p.into(), n.into())
+}
+
+/// [`shade_sample`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`.
+pub(crate) fn sample_at(inputs: &ShadeInputs, id: u32, x: i32, y: i32, moved: [i8; 2]) -> Sample {
+    if moved == [0, 0] {
+        return shade_sample(inputs, id, x, y);
+    }
+    let ctx = inputs.ctx;
+    let (chunk, tri) = inputs.lookup(id);
+    match ctx.settings.shading {
+        Shading::Flat => shade_sample(inputs, id, x, y),
+        Shading::Gouraud => {
+            let corners = Corners::of(chunk, tri);
+            let planes = WeightPlanes::new(tri, ctx.settings.interpolation);
+            let (dx, dy) = planes.offsets(x, y);
+            let (fx, fy) = pixels(moved);
+            let w = planes
+                .splat::<f32>()
+                .at(dx + fx, dy + fy, planes.perspective);
+            let w = corners.weights(w.into());
+            let s = if tri.back_facing() && ctx.settings.two_sided {
+                &inputs.vertices.sample_back
+            } else {
+                &inputs.vertices.sample_front
+            };
+            let [i0, i1, i2] = corners.vertices;
+            Sample::blend(w, &s[i0], &s[i1], &s[i2])
+        }
+        Shading::Phong => {
+            let (p, n) = geometry_at(inputs, chunk, tri, x, y, moved);
+            illuminate_sample(
+                p,
+                n,
+                &ctx.materials[material_of(inputs, tri) as usize],
+                ctx.ambient,
+                &ctx.lights,
+                &ctx.model,
+                ctx.chosen_light,
+            )
+        }
+    }
+}
