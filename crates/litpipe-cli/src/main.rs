@@ -155,6 +155,14 @@ struct Overrides {
     /// Background colour as linear R,G,B (such as 1,1,1 for white).
     #[arg(long, value_parser = parse_rgb)]
     background: Option<litpipe::glam::Vec3>,
+    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; default: the scene file's, 1, or 4
+    /// for the quick look of a mesh file).
+    #[arg(long)]
+    samples: Option<u32>,
+    /// Write RGBA: alpha is the fraction of the pixel's samples that a triangle covers (the
+    /// colour not premultiplied).
+    #[arg(long)]
+    alpha: bool,
 }
 
 /// `R,G,B`: three finite numbers.
@@ -250,6 +258,12 @@ impl Overrides {
         if let Some(b) = self.background {
             r.background = b;
         }
+        if let Some(s) = self.samples {
+            r.samples = s;
+        }
+        if self.alpha {
+            r.alpha = true;
+        }
     }
 
     /// The view of a mesh file's quick look.
@@ -285,13 +299,25 @@ impl From<LoadError> for Failure {
     }
 }
 
+/// Samples per pixel of a mesh file's quick look.
+const QUICK_LOOK_SAMPLES: u32 = 4;
+
 /// Loads the scene (or the built-in room) and applies the command-line overrides.
-fn load(scene: Option<&Path>, overrides: &Overrides) -> Result<Scene, Failure> {
+/// A mesh file's quick look gets `quick_look_samples` per pixel unless `--samples` says.
+fn load(
+    scene: Option<&Path>,
+    overrides: &Overrides,
+    quick_look_samples: u32,
+) -> Result<Scene, Failure> {
     let mut scene = match scene {
         None => litpipe_io::default_scene(),
         Some(p) if p == Path::new("room") && !p.exists() => litpipe_io::default_scene(),
         Some(p) => {
-            let mut render = RenderSettings::default();
+            // A mesh file's quick look is anti-aliased unless asked otherwise.
+            let mut render = RenderSettings {
+                samples: quick_look_samples,
+                ..RenderSettings::default()
+            };
             overrides.apply(&mut render);
             let is_scene = p
                 .extension()
@@ -341,6 +367,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             azimuth: None,
             elevation: None,
             background: None,
+            samples: None,
+            alpha: false,
         },
     });
     match command {
@@ -351,12 +379,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             overrides,
         } => {
             let aovs = aov::parse(&aov).map_err(Failure)?;
-            let scene = load(scene.as_deref(), &overrides)?;
+            let scene = load(scene.as_deref(), &overrides, QUICK_LOOK_SAMPLES)?;
             let frame = renderer(&overrides)?
                 .render_with(&scene, aov::outputs(&aovs))
                 .map_err(|e| Failure(e.to_string()))?;
             aov::write_all(&aovs, &frame, &output, scene.render.encoding)?;
-            litpipe_io::image::write_png(&output, frame.width, frame.height, &frame.color)?;
+            litpipe_io::image::write_frame_png(&output, &frame)?;
             Ok(())
         }
         Command::Bench {
@@ -368,7 +396,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if frames == 0 {
                 return Err(Failure("--frames must be at least 1".into()));
             }
-            let scene = load(Some(&scene), &overrides)?;
+            // Benchmarks keep one sample unless `--samples` asks for more, so that a mesh file's
+            // frames compare with earlier runs.
+            let scene = load(Some(&scene), &overrides, 1)?;
             let r = renderer(&overrides)?;
             let mut times = Vec::with_capacity(frames as usize);
             let mut stages: [Vec<f64>; 3] = Default::default();

@@ -19,6 +19,36 @@ pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, png::E
     Ok(out)
 }
 
+/// Encodes `rgba` (`4 * width * height` bytes, top row first, straight alpha) as an 8-bit
+/// RGBA PNG.
+pub fn encode_png_rgba(
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, width, height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(rgba)?;
+    }
+    Ok(out)
+}
+
+/// Writes a rendered frame as PNG to `path`, atomically: RGBA if it has an alpha plane
+/// (`render.alpha`), RGB otherwise.
+pub fn write_frame_png(path: &Path, frame: &litpipe::Frame) -> Result<(), LoadError> {
+    if frame.alpha.is_none() {
+        return write_png(path, frame.width, frame.height, &frame.color);
+    }
+    let bytes = encode_png_rgba(frame.width, frame.height, &frame.rgba())
+        .map_err(|e| LoadError::new(path, ErrorKind::Io, format!("PNG encoding failed: {e}")))?;
+    write_atomically(path, &bytes)
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, then a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), LoadError> {
     let dir = match path.parent() {

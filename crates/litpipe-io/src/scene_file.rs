@@ -54,6 +54,8 @@ struct RawRender {
     viewer: Option<ViewerName>,
     encoding: Option<EncodingName>,
     attenuate_specular: Option<bool>,
+    samples: Option<Spanned<i64>>,
+    alpha: Option<bool>,
 }
 
 /// Enum names as they appear in files.
@@ -429,6 +431,21 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
             }
         }
     };
+    let samples = match r.samples {
+        None => defaults.samples,
+        Some(s) => {
+            let n = *s.get_ref();
+            match u32::try_from(n) {
+                Ok(n) if litpipe::scene::SAMPLE_COUNTS.contains(&n) => n,
+                _ => {
+                    return Err(cx.at_span(
+                        s.span(),
+                        format!("render.samples must be 1, 2, 4, 8 or 16, got {n}"),
+                    ));
+                }
+            }
+        }
+    };
     let render = RenderSettings {
         width: side(r.width, defaults.width, "width")?,
         height: side(r.height, defaults.height, "height")?,
@@ -443,6 +460,8 @@ fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<Scene, LoadError> {
         viewer: r.viewer.map_or(defaults.viewer, Into::into),
         encoding: r.encoding.map_or(defaults.encoding, Into::into),
         attenuate_specular: r.attenuate_specular.unwrap_or(defaults.attenuate_specular),
+        samples,
+        alpha: r.alpha.unwrap_or(defaults.alpha),
     };
 
     let c = raw.camera;

@@ -470,6 +470,8 @@ impl Session {
                 viewer: p.viewer,
                 encoding: p.encoding,
                 attenuate_specular: p.attenuate_specular,
+                samples: 1,
+                alpha: false,
             },
             camera: p.camera(),
             ambient: p.ambient,
