@@ -333,3 +333,17 @@ fn gltf_materials_give_the_documented_terms() {
         "rough metal",
     );
 }
+
+#[test]
+fn scene_files_take_samples_and_alpha() {
+    let parse =
+        |toml: &str| litpipe_io::scene_file::parse(toml, Path::new("s.toml"), Path::new(""));
+    let s = parse("[render]\nsamples = 8\nalpha = true\n").unwrap();
+    assert_eq!((s.render.samples, s.render.alpha), (8, true));
+    let s = parse("[render]\nwidth = 10\n").unwrap();
+    assert_eq!((s.render.samples, s.render.alpha), (1, false));
+    assert_eq!(
+        parse("[render]\nsamples = 3\n").unwrap_err().to_string(),
+        "s.toml:2:11: render.samples must be 1, 2, 4, 8 or 16, got 3"
+    );
+}
