@@ -89,7 +89,7 @@ pub struct Vectors {
 pub const SIDE_ANGLE: f32 = -40.0;
 
 pub fn vector_data(ctx: &Ctx) -> Result<Vectors, String> {
-    let scene = ctx.scene("14-vectors.toml")?;
+    let scene = ctx.scene_one_sample("14-vectors.toml")?;
     let geometry = Outputs {
         position: true,
         normal: true,
@@ -275,7 +275,7 @@ fn object_color(ctx: &Ctx) -> Result<Made, String> {
 /// The room's three variants: ambient only (no lights), ambient + diffuse (every ks = 0), and
 /// the full equation, at 400 x 300 (times the scale). The full one carries its terms.
 pub fn room_panels(ctx: &Ctx) -> Result<[(Scene, Frame); 3], String> {
-    let mut full = ctx.scene("room.toml")?;
+    let mut full = ctx.scene_one_sample("room.toml")?;
     ctx.resize(&mut full, 400, 300);
     let mut ambient = full.clone();
     ambient.lights.clear();

@@ -116,7 +116,7 @@ pub fn in_each_mode(ctx: &Ctx, scene: &Scene) -> Result<Vec<(Scene, Frame)>, Str
 }
 
 fn shading(ctx: &Ctx) -> Result<Made, String> {
-    let scene = ctx.scene("24-shading.toml")?;
+    let scene = ctx.scene_one_sample("24-shading.toml")?;
     let panels = in_each_mode(ctx, &scene)?;
     let images: Vec<Canvas> = panels.iter().map(|(_, f)| Canvas::from_frame(f)).collect();
     let mut params = vec![
@@ -187,7 +187,7 @@ pub struct Profile {
 
 /// The Mach band figure's data, flat, Gouraud and Phong.
 pub fn mach_profiles(ctx: &Ctx) -> Result<Vec<Profile>, String> {
-    let scene = ctx.scene("34-mach.toml")?;
+    let scene = ctx.scene_one_sample("34-mach.toml")?;
     let mut out = Vec::new();
     for (s, frame) in in_each_mode(ctx, &scene)? {
         let row = frame.height / 2;

@@ -54,6 +54,9 @@ pub fn figures() -> Vec<&'static Figure> {
         .collect()
 }
 
+/// Samples per pixel of the gallery's figures.
+pub const GALLERY_SAMPLES: u32 = 4;
+
 /// What a figure needs: the renderer, the folder its scene files are read from, and the size
 /// factor.
 pub struct Ctx {
@@ -73,12 +76,27 @@ impl Ctx {
         })
     }
 
-    /// Loads `scenes/gallery/<name>` and scales its image size.
+    /// Loads `scenes/gallery/<name>`, scales its image size and anti-aliases it
+    /// ([`GALLERY_SAMPLES`] per pixel, unless the file asks for more than one itself).
     pub fn scene(&self, name: &str) -> Result<Scene, String> {
         let mut scene =
             litpipe_io::scene_file::load(&self.scene_dir.join(name)).map_err(|e| e.to_string())?;
+        if scene.render.samples == 1 {
+            scene.render.samples = GALLERY_SAMPLES;
+        }
         let (w, h) = (scene.render.width, scene.render.height);
         self.resize(&mut scene, w, h);
+        Ok(scene)
+    }
+
+    /// [`Ctx::scene`] with one sample per pixel (unless the file asks for more): for the
+    /// figures whose plots and checks read single pixels of one triangle each (profiles
+    /// across flat bands, the highlight's pixel, the terms' extremes).
+    pub fn scene_one_sample(&self, name: &str) -> Result<Scene, String> {
+        let mut scene = self.scene(name)?;
+        if scene.render.samples == GALLERY_SAMPLES {
+            scene.render.samples = 1;
+        }
         Ok(scene)
     }
 

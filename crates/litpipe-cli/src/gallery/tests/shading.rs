@@ -54,7 +54,7 @@ fn isolated_jumps(steps: &[Option<f32>], at_least: f32) -> usize {
 
 #[test]
 fn slides_24_32_flat_is_piecewise_constant_gouraud_continuous_phong_keeps_the_highlight() {
-    let scene = ctx().scene("24-shading.toml").unwrap();
+    let scene = ctx().scene_one_sample("24-shading.toml").unwrap();
     let modes = fig_shading::in_each_mode(ctx(), &scene).unwrap();
     let steps: Vec<Vec<Option<f32>>> = modes.iter().map(|(_, f)| interior_steps(f)).collect();
     let share_equal = |s: &[Option<f32>]| {

@@ -3,7 +3,7 @@
 //! A tile's pixels whose samples one triangle covers (or none) were shaded by the tile paths
 //! exactly as single-sample pixels (`raster_ms`). Here each mixed pixel (samples of more than
 //! one triangle, or of a triangle and the background) is shaded once per triangle that covers
-//! any of its samples, with the per-pixel reference functions ([`shade_pixel`],
+//! any of its samples, with the per-pixel reference functions (`shade_pixel`,
 //! [`shade_sample`], [`geometry`]) or their forms at a sample, then:
 //!
 //! - colour: each sample's colour clamped to `[0, 1]` (a triangle's colour once, weighted by
@@ -27,7 +27,7 @@
 use super::gouraud::TriColors;
 use super::phong::TriGeometry;
 use super::planes::{Corners, WeightPlanes};
-use super::{ShadeInputs, geometry, material_of, shade_pixel, shade_sample};
+use super::{ShadeInputs, geometry, material_of, shade_sample};
 use crate::lighting::{Sample, Terms, illuminate, illuminate_sample};
 use crate::pipeline::frame::{FrameTarget, Outputs, PixelOut};
 use crate::pipeline::output;
@@ -70,6 +70,8 @@ pub(crate) fn resolve_tile(
     let inv = 1.0 / pattern.len() as f32;
     let background = settings.background;
     let want_geometry = outputs.position || outputs.normal;
+    // A triangle's planes, kept for its next mixed pixels (most edge triangles touch several).
+    let mut cache = [(NO_TRIANGLE, TriPlanes::Flat); CACHE];
     for &at in &sb.mixed {
         let at = at as usize;
         let x = rect[0] + (at % TILE as usize) as i32;
@@ -116,11 +118,11 @@ pub(crate) fn resolve_tile(
                 let sample = sample_at(inputs, id, x, y, moved);
                 add_sample(&mut px.sample, &sample, mask.count_ones() as f32);
                 match settings.shading {
-                    Shading::Gouraud => shade_at(inputs, id, x, y, moved),
+                    Shading::Gouraud => shade_cached(inputs, &mut cache, id, x, y, moved),
                     Shading::Flat | Shading::Phong => sample.terms.total(),
                 }
             } else {
-                shade_at(inputs, id, x, y, moved)
+                shade_cached(inputs, &mut cache, id, x, y, moved)
             };
             let w = mask.count_ones() as f32;
             last = unit3(linear);
@@ -206,25 +208,49 @@ pub(crate) fn shading_point(
     best
 }
 
-/// A sample offset in pixels.
-#[inline]
-fn pixels(moved: [i8; 2]) -> (f32, f32) {
-    (moved[0] as f32 / 16.0, moved[1] as f32 / 16.0)
+/// Entries of [`resolve_tile`]'s cache of triangles' planes.
+const CACHE: usize = 64;
+
+/// A triangle's interpolation planes for the frame's shading mode.
+#[derive(Clone, Copy)]
+enum TriPlanes {
+    Flat,
+    Gouraud(TriColors),
+    Phong(TriGeometry),
 }
 
-/// [`shade_pixel`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`: at the
-/// centre, `shade_pixel` itself.
-pub(crate) fn shade_at(inputs: &ShadeInputs, id: u32, x: i32, y: i32, moved: [i8; 2]) -> Vec3 {
-    if moved == [0, 0] {
-        return shade_pixel(inputs, id, x, y);
-    }
+/// `shade_pixel` at `moved` sixteenths of a pixel from the centre of pixel `(x, y)` (at the
+/// centre, `shade_pixel`'s value), with the triangle's planes from the direct-mapped `cache` (made there if its
+/// slot holds another triangle): the same functions on the same planes, so the same bits.
+fn shade_cached(
+    inputs: &ShadeInputs,
+    cache: &mut [(u32, TriPlanes); CACHE],
+    id: u32,
+    x: i32,
+    y: i32,
+    moved: [i8; 2],
+) -> Vec3 {
     let ctx = inputs.ctx;
     let (chunk, tri) = inputs.lookup(id);
-    match ctx.settings.shading {
-        Shading::Flat => shade_pixel(inputs, id, x, y),
-        Shading::Gouraud => TriColors::new(inputs, chunk, tri).at_moved(x, y, pixels(moved)),
-        Shading::Phong => {
-            let (p, n) = geometry_at(inputs, chunk, tri, x, y, moved);
+    let slot = &mut cache[id as usize % CACHE];
+    if slot.0 != id {
+        let planes = match ctx.settings.shading {
+            Shading::Flat => TriPlanes::Flat,
+            Shading::Gouraud => TriPlanes::Gouraud(TriColors::new(inputs, chunk, tri)),
+            Shading::Phong => TriPlanes::Phong(TriGeometry::new(inputs, chunk, tri)),
+        };
+        *slot = (id, planes);
+    }
+    match &slot.1 {
+        TriPlanes::Flat => chunk.flat_colors[(id & 0xffff) as usize],
+        TriPlanes::Gouraud(c) if moved == [0, 0] => c.at(x, y),
+        TriPlanes::Gouraud(c) => c.at_moved(x, y, pixels(moved)),
+        TriPlanes::Phong(g) => {
+            let (p, n) = if moved == [0, 0] {
+                g.at(x, y)
+            } else {
+                moved_geometry(g, x, y, moved)
+            };
             illuminate(
                 p,
                 n,
@@ -235,6 +261,23 @@ pub(crate) fn shade_at(inputs: &ShadeInputs, id: u32, x: i32, y: i32, moved: [i8
             )
         }
     }
+}
+
+/// Position and normal from `g` at `moved` sixteenths of a pixel from pixel `(x, y)`'s centre.
+fn moved_geometry(g: &TriGeometry, x: i32, y: i32, moved: [i8; 2]) -> (Vec3, Vec3) {
+    let (dx, dy) = g.planes.offsets(x, y);
+    let (fx, fy) = pixels(moved);
+    let (p, n) = g
+        .planes
+        .splat::<f32>()
+        .position_normal(dx + fx, dy + fy, g.planes.perspective);
+    (p.into(), n.into())
+}
+
+/// A sample offset in pixels.
+#[inline]
+fn pixels(moved: [i8; 2]) -> (f32, f32) {
+    (moved[0] as f32 / 16.0, moved[1] as f32 / 16.0)
 }
 
 /// [`geometry`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`.
@@ -249,14 +292,7 @@ pub(crate) fn geometry_at(
     if moved == [0, 0] {
         return geometry(inputs, chunk, tri, x, y);
     }
-    let g = TriGeometry::new(inputs, chunk, tri);
-    let (dx, dy) = g.planes.offsets(x, y);
-    let (fx, fy) = pixels(moved);
-    let (p, n) = g
-        .planes
-        .splat::<f32>()
-        .position_normal(dx + fx, dy + fy, g.planes.perspective);
-    (p.into(), n.into())
+    moved_geometry(&TriGeometry::new(inputs, chunk, tri), x, y, moved)
 }
 
 /// [`shade_sample`] at `moved` sixteenths of a pixel from the centre of pixel `(x, y)`.
