@@ -1,6 +1,7 @@
 //! Multisampling and alpha (`render.samples`, `render.alpha`): the same image at every thread
 //! count and SIMD level, interior pixels as with one sample, alpha as covered area, and the
 //! averaged term images adding up.
+#![allow(clippy::needless_range_loop)] // Pixels are compared across several planes by index.
 
 mod common;
 
