@@ -5,9 +5,11 @@
 //!
 //! Every reader takes the file's bytes and a [`Files`] to open the files it names (an OBJ's
 //! `.mtl`, a glTF's buffers and images), so that the same code reads from disk, from memory
-//! (the browser page, the service) and from a fuzzer. Bad bytes are an error naming the file
-//! and the line (text formats) or byte offset (binary ones); a reader never trusts a count in
-//! a header further than the bytes that follow it can hold.
+//! (the browser page, the service) and from a fuzzer; [`load_file`] streams STL and OBJ files
+//! from disk through the same readers instead, so that their bytes are not held beside the
+//! mesh they make. Bad bytes are an error naming the file and the line (text formats) or byte
+//! offset (binary ones); a reader never trusts a count in a header further than the bytes
+//! that follow it can hold.
 
 mod gltf;
 mod obj;
@@ -160,11 +162,25 @@ impl Files for NoFiles {
 }
 
 /// Reads the mesh file at `path`, by its extension, with the files it names beside it.
+///
+/// STL and OBJ files are read as they stream from disk, so that the bytes of the file are not
+/// held beside the mesh they make; the other formats are read whole first.
 pub fn load_file(path: &Path) -> Result<MeshFile, LoadError> {
     let format = Format::of_path(path).ok_or_else(|| unsupported(path))?;
-    let bytes = std::fs::read(path).map_err(|e| LoadError::io(path, &e))?;
+    let io = |e: std::io::Error| LoadError::io(path, &e);
     let dir = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-    read(format, path, &bytes, &Dir(dir))
+    match format {
+        Format::Stl => {
+            let file = std::fs::File::open(path).map_err(io)?;
+            let len = file.metadata().map_err(io)?.len();
+            stl::read_from(path, file, len)
+        }
+        Format::Obj => obj::read_file(path, &Dir(dir)),
+        _ => {
+            let bytes = std::fs::read(path).map_err(io)?;
+            read(format, path, &bytes, &Dir(dir))
+        }
+    }
 }
 
 /// Reads the mesh of the file at `path` (every triangle, without its materials).
@@ -279,6 +295,48 @@ impl MeshFile {
                 transform,
             })
             .collect()
+    }
+}
+
+/// One material id per triangle as a reader collects them: a single number while every
+/// triangle so far has the same id (most files), so that no array is made for them then.
+#[derive(Debug, Default)]
+pub(crate) struct MaterialIds {
+    /// Every triangle's id, or empty while they are all `first`.
+    ids: Vec<u32>,
+    first: Option<u32>,
+    len: usize,
+}
+
+impl MaterialIds {
+    /// Gives triangles `self.len()..len` material `id`.
+    pub(crate) fn resize(&mut self, len: usize, id: u32) {
+        if len <= self.len {
+            return;
+        }
+        if self.ids.is_empty() {
+            match *self.first.get_or_insert(id) {
+                f if f == id => {}
+                f => self.ids = vec![f; self.len],
+            }
+        }
+        if !self.ids.is_empty() {
+            self.ids.resize(len, id);
+        }
+        self.len = len;
+    }
+
+    /// The id every triangle has, if they all have the same (and there is one).
+    pub(crate) fn uniform(&self) -> Option<u32> {
+        self.first.filter(|_| self.ids.is_empty())
+    }
+
+    /// Every triangle's id.
+    pub(crate) fn into_vec(self) -> Vec<u32> {
+        match self.uniform() {
+            Some(id) => vec![id; self.len],
+            None => self.ids,
+        }
     }
 }
 

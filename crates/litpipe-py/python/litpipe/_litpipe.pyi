@@ -68,7 +68,9 @@ class Mesh:
     @staticmethod
     def from_file(path: _PathLike) -> Mesh:
         """Reads .obj (+.mtl), .ply, .stl, .gltf or .glb by the extension
-        (FileNotFoundError / ValueError with file:line:col or the byte)."""
+        (FileNotFoundError / ValueError with file:line:col or the byte), with the file's own
+        materials (``materials``, ``material_ids``); what the file warns of (a missing .mtl)
+        is a UserWarning."""
     @staticmethod
     def from_trimesh(mesh: Any, vertex_normals: bool = False) -> Mesh:
         """From a trimesh.Trimesh or a trimesh.Scene (its geometries placed by their nodes
@@ -77,7 +79,9 @@ class Mesh:
     @staticmethod
     def from_meshio(mesh: Any, normals: Optional[str] = None) -> Mesh:
         """From a meshio.Mesh: triangle cells, quads split in two; ``normals`` names a
-        point_data entry to use as vertex normals."""
+        point_data entry to use as vertex normals. Vertex colours from point_data
+        red/green/blue (r g b, diffuse_red ...; integers over their type's maximum), texture
+        coordinates from u/v (s t, texture_u texture_v, texture_s texture_t, obj:vt)."""
     @staticmethod
     def primitive(name: str, **params: Union[int, float, bool]) -> Mesh:
         """A built-in primitive ("sphere", "icosphere", "cube", "plane", "cylinder", "cone",
@@ -102,6 +106,14 @@ class Mesh:
         """The material the mesh's source gave it (a trimesh's uniform colour), or None; an
         object given the mesh and no material uses it."""
     @property
+    def materials(self) -> List[Material]:
+        """The mesh file's own materials (MTL, glTF) as new Materials named as in the file,
+        in the order ``material_ids`` counts them; empty for other meshes."""
+    @property
+    def material_ids(self) -> Optional[npt.NDArray[np.int64]]:
+        """(M,) int64 index into ``materials`` per triangle, read-only, -1 where the file
+        gives the triangle none (the default material); None without file materials."""
+    @property
     def n_vertices(self) -> int: ...
     @property
     def n_faces(self) -> int: ...
@@ -120,7 +132,8 @@ class Mesh:
     def to_trimesh(self) -> Any:
         """A trimesh.Trimesh (process=False)."""
     def to_meshio(self) -> Any:
-        """A meshio.Mesh with one triangle cell block."""
+        """A meshio.Mesh with one triangle cell block and point_data "normals" (N, 3),
+        "red", "green", "blue" (float32 linear RGB) and "u", "v", as far as the mesh has them."""
     def __eq__(self, other: object, /) -> bool: ...
 
 @final
@@ -293,7 +306,12 @@ class Object:
     def mesh(self) -> Mesh: ...
     @mesh.setter
     def mesh(self, value: _MeshLike) -> None: ...
-    material: Material
+    @property
+    def material(self) -> Optional[Material]:
+        """None when the object draws its mesh file's own materials (``mesh.materials``);
+        setting None gives it those again (a default Material for a mesh without any)."""
+    @material.setter
+    def material(self, value: Optional[Material]) -> None: ...
     @property
     def translate(self) -> Tuple[float, float, float]: ...
     @translate.setter
