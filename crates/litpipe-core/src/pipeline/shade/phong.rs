@@ -91,7 +91,7 @@ pub(crate) fn surface_color(
 /// vertex colours: exactly 1 at every pixel, so that the `COLORED` passes shade it with the
 /// bits of the equation without the factor.
 #[inline(always)]
-fn color_planes(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Planes<3> {
+pub(super) fn color_planes(inputs: &ShadeInputs, chunk: &Chunk, tri: &TriSetup) -> Planes<3> {
     if !inputs.triangles.objects[tri.object as usize].colored {
         return Planes::WHITE;
     }

@@ -28,7 +28,9 @@ use super::gouraud::TriColors;
 use super::phong::TriGeometry;
 use super::planes::{Corners, WeightPlanes};
 use super::{ShadeInputs, geometry, material_of, shade_sample};
-use crate::lighting::{Sample, Terms, illuminate, illuminate_sample};
+use crate::lighting::{
+    Sample, Terms, illuminate, illuminate_sample, illuminate_sample_tinted, illuminate_tinted,
+};
 use crate::pipeline::frame::{FrameTarget, Outputs, PixelOut};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
@@ -251,16 +253,38 @@ fn shade_cached(
             } else {
                 moved_geometry(g, x, y, moved)
             };
-            illuminate(
-                p,
-                n,
-                &ctx.materials[material_of(inputs, tri) as usize],
-                ctx.ambient,
-                &ctx.lights,
-                &ctx.model,
-            )
+            let m = &ctx.materials[material_of(inputs, tri) as usize];
+            let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+            match surface_color_at(inputs, chunk, tri, x, y, moved) {
+                None => illuminate(p, n, m, ambient, lights, model),
+                Some(c) => {
+                    illuminate_tinted(p, n, m, c, ambient, lights, model, |_, _, _| {}).total()
+                }
+            }
         }
     }
+}
+
+/// `phong::surface_color` (the interpolated vertex colour of an object that has them) at
+/// `moved` sixteenths of a pixel from pixel `(x, y)`'s centre.
+fn surface_color_at(
+    inputs: &ShadeInputs,
+    chunk: &Chunk,
+    tri: &TriSetup,
+    x: i32,
+    y: i32,
+    moved: [i8; 2],
+) -> Option<Vec3> {
+    if moved == [0, 0] {
+        return super::phong::surface_color(inputs, chunk, tri, x, y);
+    }
+    if !inputs.triangles.objects[tri.object as usize].colored {
+        return None;
+    }
+    let planes = super::phong::color_planes(inputs, chunk, tri);
+    let (dx, dy) = planes.offsets(x, y);
+    let (fx, fy) = pixels(moved);
+    Some(planes.splat::<f32>().surface_color(dx + fx, dy + fy).into())
 }
 
 /// Position and normal from `g` at `moved` sixteenths of a pixel from pixel `(x, y)`'s centre.
@@ -323,15 +347,13 @@ pub(crate) fn sample_at(inputs: &ShadeInputs, id: u32, x: i32, y: i32, moved: [i
         }
         Shading::Phong => {
             let (p, n) = geometry_at(inputs, chunk, tri, x, y, moved);
-            illuminate_sample(
-                p,
-                n,
-                &ctx.materials[material_of(inputs, tri) as usize],
-                ctx.ambient,
-                &ctx.lights,
-                &ctx.model,
-                ctx.chosen_light,
-            )
+            let m = &ctx.materials[material_of(inputs, tri) as usize];
+            let (ambient, lights, model) = (ctx.ambient, &ctx.lights, &ctx.model);
+            let chosen = ctx.chosen_light;
+            match surface_color_at(inputs, chunk, tri, x, y, moved) {
+                None => illuminate_sample(p, n, m, ambient, lights, model, chosen),
+                Some(c) => illuminate_sample_tinted(p, n, m, c, ambient, lights, model, chosen),
+            }
         }
     }
 }
