@@ -47,10 +47,14 @@ cargo afl --version >/dev/null 2>&1 || {
 }
 if [ "${BUILD:-1}" != 0 ]; then
     nice -n 19 cargo afl build --release --manifest-path fuzz/Cargo.toml
+    # The commit the targets were built from, for the summary (a later checkout may differ).
+    { git rev-parse --short HEAD; git diff --quiet HEAD -- crates fuzz/src || echo "+changes"; } |
+        paste -sd' ' >fuzz/target/built-from
 fi
+built=$(cat fuzz/target/built-from 2>/dev/null || echo "unknown")
 mkdir -p "$out"
 [ -f "$out/summary.tsv" ] ||
-    printf 'target\tcommit\tended_utc\trun_s\texecs\texecs_per_s\tcrashes\thangs\tcorpus\tcoverage\n' >"$out/summary.tsv"
+    printf 'target\tbuilt_from\tended_utc\trun_s\texecs\texecs_per_s\tcrashes\thangs\tcorpus\tcoverage\n' >"$out/summary.tsv"
 
 # The real meshes of a target, as inputs in the harness's layout (OBJ + NUL + its MTL).
 real_seeds() {
@@ -114,7 +118,7 @@ for t in "$@"; do
     crashes=$(get saved_crashes)
     hangs=$(get saved_hangs)
     rate=$(( run > 0 ? execs / run : 0 ))
-    line=$(printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s' "$t" "$(git rev-parse --short HEAD)" \
+    line=$(printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s' "$t" "$built" \
         "$(date -u +%FT%TZ)" "$run" "$execs" "$rate" "$crashes" "$hangs" \
         "$(get corpus_count)" "$(get bitmap_cvg)")
     echo "$line" >>"$out/summary.tsv"
