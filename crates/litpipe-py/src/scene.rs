@@ -1152,11 +1152,12 @@ impl PyObject3d {
 
 /// Everything needed to render an image: the ``[render]`` settings (as keyword arguments and
 /// attributes: ``width``, ``height``, ``shading``, ``background``, ``cull``, ``two_sided``,
-/// ``interpolation``, ``specular``, ``viewer``, ``encoding``, ``attenuate_specular``), a
-/// ``camera``, the ``ambient`` intensity Ia, a list of ``lights`` and a list of ``objects``.
+/// ``interpolation``, ``specular``, ``viewer``, ``encoding``, ``attenuate_specular``,
+/// ``samples``, ``alpha``), a ``camera``, the ``ambient`` intensity Ia, a list of ``lights`` and a list of ``objects``.
 ///
 /// Defaults are the scene contract's, as for a TOML file that leaves a key out: 640 x 480,
-/// Phong shading, black background, no ambient light and no lights.
+/// Phong shading, black background, one sample per pixel, no alpha, no ambient light and no
+/// lights.
 #[pyclass(name = "Scene", module = "litpipe")]
 pub struct PyScene {
     pub render: RenderSettings,
@@ -1166,7 +1167,28 @@ pub struct PyScene {
     pub objects: Py<PyList>,
 }
 
-const SETTINGS: &str = "width, height, shading, background, cull, two_sided, interpolation, specular, viewer, encoding, attenuate_specular";
+const SETTINGS: &str = "width, height, shading, background, cull, two_sided, interpolation, specular, viewer, encoding, attenuate_specular, samples, alpha";
+
+/// Samples per pixel of a mesh's quick look (`Scene.load` of a mesh file, `Scene.from_mesh`),
+/// as the CLI's quick look (`QUICK_LOOK_SAMPLES` in crates/litpipe-cli/src/main.rs).
+pub const QUICK_LOOK_SAMPLES: u32 = 4;
+
+/// `render.samples`: 1, 2, 4, 8 or 16, with the scene file's message otherwise.
+fn sample_count(path: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
+    let n = convert::integer(path, v, i64::MIN, i64::MAX).map_err(|e| {
+        if e.is_instance_of::<PyTypeError>(v.py()) {
+            e
+        } else {
+            PyValueError::new_err(format!("{path} must be 1, 2, 4, 8 or 16, got {v}"))
+        }
+    })?;
+    match u32::try_from(n) {
+        Ok(n) if litpipe::scene::SAMPLE_COUNTS.contains(&n) => Ok(n),
+        _ => Err(PyValueError::new_err(format!(
+            "{path} must be 1, 2, 4, 8 or 16, got {n}"
+        ))),
+    }
+}
 
 /// Sets one `[render]` value by its key.
 pub fn apply_setting(r: &mut RenderSettings, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -1184,6 +1206,8 @@ pub fn apply_setting(r: &mut RenderSettings, key: &str, v: &Bound<'_, PyAny>) ->
         "viewer" => r.viewer = parse_name(&path, v, VIEWER)?,
         "encoding" => r.encoding = parse_name(&path, v, ENCODING)?,
         "attenuate_specular" => r.attenuate_specular = boolean(&path, v)?,
+        "samples" => r.samples = sample_count(&path, v)?,
+        "alpha" => r.alpha = boolean(&path, v)?,
         _ => {
             return Err(PyTypeError::new_err(format!(
                 "unexpected keyword argument '{key}'; the render settings are: {SETTINGS}"
@@ -1191,6 +1215,15 @@ pub fn apply_setting(r: &mut RenderSettings, key: &str, v: &Bound<'_, PyAny>) ->
         }
     }
     Ok(())
+}
+
+/// The render settings a mesh's quick look starts from: the defaults, with
+/// `QUICK_LOOK_SAMPLES` per pixel.
+fn quick_look_settings() -> RenderSettings {
+    RenderSettings {
+        samples: QUICK_LOOK_SAMPLES,
+        ..RenderSettings::default()
+    }
 }
 
 /// Applies `**settings` (None values are skipped).
@@ -1498,7 +1531,7 @@ fn mesh_from_info(info: &ObjectInfo, base: &Path, object: &Object) -> PyMesh {
 #[pymethods]
 impl PyScene {
     #[new]
-    #[pyo3(signature = (*, width=None, height=None, shading=None, background=None, cull=None, two_sided=None, interpolation=None, specular=None, viewer=None, encoding=None, attenuate_specular=None, camera=None, ambient=None, lights=None, objects=None))]
+    #[pyo3(signature = (*, width=None, height=None, shading=None, background=None, cull=None, two_sided=None, interpolation=None, specular=None, viewer=None, encoding=None, attenuate_specular=None, samples=None, alpha=None, camera=None, ambient=None, lights=None, objects=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -1513,6 +1546,8 @@ impl PyScene {
         viewer: Option<&Bound<'_, PyAny>>,
         encoding: Option<&Bound<'_, PyAny>>,
         attenuate_specular: Option<&Bound<'_, PyAny>>,
+        samples: Option<&Bound<'_, PyAny>>,
+        alpha: Option<&Bound<'_, PyAny>>,
         camera: Option<&Bound<'_, PyAny>>,
         ambient: Option<&Bound<'_, PyAny>>,
         lights: Option<&Bound<'_, PyAny>>,
@@ -1531,6 +1566,8 @@ impl PyScene {
             ("viewer", viewer),
             ("encoding", encoding),
             ("attenuate_specular", attenuate_specular),
+            ("samples", samples),
+            ("alpha", alpha),
         ] {
             if let Some(v) = v {
                 settings.set_item(k, v)?;
@@ -1604,7 +1641,8 @@ impl PyScene {
     /// a fill light, a neutral material), as ``litpipe render MESH.obj`` does: the mesh keeps
     /// its own normals, and one without normals gets averaged normals split at creases
     /// sharper than 60 degrees. ``mesh`` is anything ``Object`` takes; ``settings`` are render
-    /// settings (``width=``, ``shading=``, ...).
+    /// settings (``width=``, ``shading=``, ...). Like the CLI's quick look it takes 4 samples
+    /// per pixel unless ``samples=`` says otherwise.
     #[staticmethod]
     #[pyo3(signature = (mesh, **settings))]
     fn from_mesh(
@@ -1612,7 +1650,7 @@ impl PyScene {
         mesh: &Bound<'_, PyAny>,
         settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let mut render = RenderSettings::default();
+        let mut render = quick_look_settings();
         apply_settings(&mut render, settings)?;
         let mesh = as_mesh(mesh)?;
         let base = mesh.get().core()?;
@@ -1642,7 +1680,9 @@ impl PyScene {
 
     /// Reads what ``litpipe render PATH`` reads: a ``.toml`` scene, or a mesh file framed
     /// automatically (``litpipe_io::load_scene_or_mesh``). ``settings`` override the render
-    /// settings as the CLI's flags do.
+    /// settings as the CLI's flags do. A mesh file's quick look takes 4 samples per pixel
+    /// unless ``samples=`` says otherwise, as the CLI's does; a scene file keeps its own
+    /// ``render.samples`` (default 1).
     #[staticmethod]
     #[pyo3(signature = (path, **settings))]
     fn load(py: Python<'_>, path: PathBuf, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -1654,7 +1694,7 @@ impl PyScene {
             apply_settings(&mut scene.render, settings)?;
             return Ok(scene);
         }
-        let mut render = RenderSettings::default();
+        let mut render = quick_look_settings();
         apply_settings(&mut render, settings)?;
         let file = litpipe_io::mesh_file::load_file(&path).map_err(errors::load)?;
         crate::file_materials::warn(py, &file.warnings)?;
@@ -1695,7 +1735,11 @@ impl PyScene {
     /// position and normal ``(H, W, 3)`` float32 in eye space. ``terms=True`` adds the
     /// equation's terms ``emission``, ``ambient``, ``diffuse``, ``specular`` as ``(H, W, 3)``
     /// float32 (they add up to the unclamped image), and ``light=K`` the diffuse plus specular
-    /// contribution of light ``K`` as ``light``. ``threads=0`` uses every core;
+    /// contribution of light ``K`` as ``light``. With the ``alpha`` setting the image has a
+    /// fourth channel, the frame's alpha plane (the fraction of the pixel's samples a
+    /// triangle covers, straight alpha, as the CLI's RGBA PNG): ``(H, W, 4)`` uint8 RGBA, or
+    /// with ``dtype="float32"`` ``(H, W, 4)`` float32 with the alpha in 0..1 (``alpha / 255``
+    /// of the byte). ``threads=0`` uses every core;
     /// the image is the same for every count. The GIL is released while rendering.
     #[pyo3(signature = (dtype=None, *, depth=false, coverage=false, position=false, normal=false, terms=false, light=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
@@ -1743,8 +1787,12 @@ impl PyScene {
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let scene = self.to_core_checked(py)?;
         let frame = render_core(py, scene, Outputs::default(), 0)?;
-        let png = litpipe_io::image::encode_png(frame.width, frame.height, &frame.color)
-            .map_err(|e| PyRuntimeError::new_err(format!("PNG encoding failed: {e}")))?;
+        let png = if frame.alpha.is_some() {
+            litpipe_io::image::encode_png_rgba(frame.width, frame.height, &frame.rgba())
+        } else {
+            litpipe_io::image::encode_png(frame.width, frame.height, &frame.color)
+        }
+        .map_err(|e| PyRuntimeError::new_err(format!("PNG encoding failed: {e}")))?;
         Ok(PyBytes::new(py, &png))
     }
 
@@ -1874,6 +1922,26 @@ impl PyScene {
     #[setter]
     fn set_attenuate_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
         apply_setting(&mut self.render, "attenuate_specular", v)
+    }
+    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; the pixel is the mean of its
+    /// samples in linear light).
+    #[getter]
+    fn get_samples(&self) -> u32 {
+        self.render.samples
+    }
+    #[setter]
+    fn set_samples(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        apply_setting(&mut self.render, "samples", v)
+    }
+    /// Whether the image has an alpha channel: the fraction of the pixel's samples that a
+    /// triangle covers (straight alpha: the colour is not premultiplied).
+    #[getter]
+    fn get_alpha(&self) -> bool {
+        self.render.alpha
+    }
+    #[setter]
+    fn set_alpha(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        apply_setting(&mut self.render, "alpha", v)
     }
     /// The camera (shared: editing it changes the scene).
     #[getter]

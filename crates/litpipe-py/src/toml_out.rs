@@ -125,6 +125,8 @@ pub fn write(py: Python<'_>, scene: &PyScene, path: Option<&Path>) -> PyResult<S
         name_of(r.encoding, convert::ENCODING)
     );
     let _ = writeln!(s, "attenuate_specular = {}", r.attenuate_specular);
+    let _ = writeln!(s, "samples = {}", r.samples);
+    let _ = writeln!(s, "alpha = {}", r.alpha);
 
     let c = &core.camera;
     let _ = writeln!(s, "\n[camera]");

@@ -90,6 +90,8 @@ def render(
     interpolation: Optional[str] = None,
     specular: Optional[str] = None,
     encoding: Optional[str] = None,
+    samples: Optional[int] = None,
+    alpha: Optional[bool] = None,
     dtype: Any = "uint8",
     depth: bool = False,
     coverage: bool = False,
@@ -102,9 +104,11 @@ def render(
     ``source`` is a ``Scene``, a ``Mesh``, a path to a ``.toml`` scene or a mesh file, a
     ``trimesh.Trimesh`` / ``trimesh.Scene`` or a ``meshio.Mesh``. A mesh is framed
     automatically (camera on its bounding sphere, a key and a fill light, a neutral material),
-    at 640 x 480 with Phong shading unless ``width``, ``height`` or ``shading`` say otherwise.
-    The keyword arguments override the scene's render settings as the CLI's flags do; the
-    rest are those of ``Scene.render``.
+    at 640 x 480 with Phong shading and 4 samples per pixel unless ``width``, ``height``,
+    ``shading`` or ``samples`` say otherwise (a scene file or a ``Scene`` keeps its own
+    ``samples``). The keyword arguments override the scene's render settings as the CLI's
+    flags do (``alpha=True`` gives an RGBA image, as ``--alpha``); the rest are those of
+    ``Scene.render``.
 
     >>> img = litpipe.render(litpipe.Mesh.primitive("teapot"), width=160, height=120)
     >>> img.shape
@@ -119,6 +123,8 @@ def render(
             ("interpolation", interpolation),
             ("specular", specular),
             ("encoding", encoding),
+            ("samples", samples),
+            ("alpha", alpha),
         )
         if value is not None
     }

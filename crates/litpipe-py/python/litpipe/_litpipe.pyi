@@ -345,6 +345,8 @@ class Scene:
         viewer: Optional[_Viewer] = ...,
         encoding: Optional[_Encoding] = ...,
         attenuate_specular: Optional[bool] = ...,
+        samples: Optional[int] = ...,
+        alpha: Optional[bool] = ...,
         camera: Optional[Camera] = ...,
         ambient: Optional[_Color] = ...,
         lights: Optional[Sequence[Light]] = ...,
@@ -374,8 +376,11 @@ class Scene:
         viewer: _Viewer = ...,
         encoding: _Encoding = ...,
         attenuate_specular: bool = ...,
+        samples: int = ...,
+        alpha: bool = ...,
     ) -> Scene:
-        """A scene that frames ``mesh`` automatically, as ``litpipe render MESH.obj``."""
+        """A scene that frames ``mesh`` automatically, as ``litpipe render MESH.obj`` (4
+        samples per pixel unless ``samples`` says otherwise)."""
     @staticmethod
     def load(path: _PathLike, **settings: Any) -> Scene:
         """What ``litpipe render PATH`` reads: a .toml scene or a mesh file, framed; the
@@ -436,6 +441,10 @@ class Scene:
     viewer: _Viewer
     encoding: _Encoding
     attenuate_specular: bool
+    samples: int
+    """1, 2, 4, 8 or 16 samples per pixel."""
+    alpha: bool
+    """Whether the image is RGBA, with the covered fraction of the samples as alpha."""
     camera: Camera
     @property
     def ambient(self) -> Tuple[float, float, float]: ...
@@ -452,7 +461,7 @@ class Scene:
     def __eq__(self, other: object, /) -> bool: ...
 
 def encode_png(image: npt.NDArray[np.uint8]) -> bytes:
-    """Encodes an (H, W, 3) uint8 array as PNG bytes."""
+    """Encodes an (H, W, 3) uint8 array as PNG bytes ((H, W, 4) as RGBA)."""
 
 def write_png(path: _PathLike, image: npt.NDArray[np.uint8]) -> None:
-    """Writes an (H, W, 3) uint8 array as PNG, atomically."""
+    """Writes an (H, W, 3) uint8 array as PNG ((H, W, 4) as RGBA), atomically."""
