@@ -67,17 +67,40 @@ pub fn as_image<'py>(array: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     }
 }
 
-/// The image, or a `litpipe.Frame` with the requested planes.
+/// `rgb` (3 values a pixel) with `alpha` (one a pixel) interleaved as a fourth channel.
+fn with_alpha<T: Copy>(rgb: &[T], alpha: &[u8], to_t: impl Fn(u8) -> T) -> Vec<T> {
+    rgb.chunks_exact(3)
+        .zip(alpha)
+        .flat_map(|(c, &a)| [c[0], c[1], c[2], to_t(a)])
+        .collect()
+}
+
+/// The image, or a `litpipe.Frame` with the requested planes. With an alpha plane the image
+/// is RGBA: uint8 bytes, or float32 with the alpha as `a / 255`.
 pub fn frame_to_python(py: Python<'_>, mut frame: Frame, outputs: Outputs) -> PyResult<Py<PyAny>> {
     let (w, h) = (frame.width as usize, frame.height as usize);
+    let alpha = frame.alpha.take();
     let color = if outputs.linear {
         let linear = frame
             .linear
             .take()
             .ok_or_else(|| PyRuntimeError::new_err("the renderer returned no linear image"))?;
-        plane(py, linear, h, w, 3)?
+        match &alpha {
+            Some(a) => plane(
+                py,
+                with_alpha(&linear, a, |a| f32::from(a) / 255.0),
+                h,
+                w,
+                4,
+            )?,
+            None => plane(py, linear, h, w, 3)?,
+        }
     } else {
-        plane(py, std::mem::take(&mut frame.color), h, w, 3)?
+        let rgb = std::mem::take(&mut frame.color);
+        match &alpha {
+            Some(a) => plane(py, with_alpha(&rgb, a, |a| a), h, w, 4)?,
+            None => plane(py, rgb, h, w, 3)?,
+        }
     };
     let image = as_image(color)?;
     if !(outputs.depth
@@ -121,8 +144,9 @@ pub fn frame_to_python(py: Python<'_>, mut frame: Frame, outputs: Outputs) -> Py
     Ok(cls.call((), Some(&kwargs))?.unbind())
 }
 
-/// An `(H, W, 3)` uint8 array as `(width, height, bytes)`, top row first.
-fn rgb_bytes(array: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
+/// An `(H, W, 3)` or `(H, W, 4)` uint8 array as `(width, height, channels, bytes)`, top row
+/// first.
+fn rgb_bytes(array: &Bound<'_, PyAny>) -> PyResult<(u32, u32, usize, Vec<u8>)> {
     let np = array.py().import("numpy")?;
     let a = np
         .call_method1("asarray", (array,))?
@@ -140,9 +164,9 @@ fn rgb_bytes(array: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
         )));
     }
     let shape = a.shape().to_vec();
-    if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
+    if shape.len() != 3 || !(shape[2] == 3 || shape[2] == 4) || shape[0] == 0 || shape[1] == 0 {
         return Err(PyValueError::new_err(format!(
-            "image must have shape (H, W, 3) with H, W >= 1, got {shape:?}"
+            "image must have shape (H, W, 3) or (H, W, 4) with H, W >= 1, got {shape:?}"
         )));
     }
     let too_big =
@@ -151,29 +175,47 @@ fn rgb_bytes(array: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
     let a = a.cast_into::<PyArray3<u8>>()?;
     let r = a.readonly();
     let bytes: Vec<u8> = r.as_array().iter().copied().collect();
-    Ok((w, h, bytes))
+    Ok((w, h, shape[2], bytes))
 }
 
-/// Encodes an ``(H, W, 3)`` uint8 array as PNG bytes.
+/// PNG bytes of an RGB (3 channels) or straight-alpha RGBA (4 channels) image.
+fn encode(w: u32, h: u32, channels: usize, bytes: &[u8]) -> Result<Vec<u8>, String> {
+    if channels == 4 {
+        litpipe_io::image::encode_png_rgba(w, h, bytes)
+    } else {
+        litpipe_io::image::encode_png(w, h, bytes)
+    }
+    .map_err(|e| format!("PNG encoding failed: {e}"))
+}
+
+/// Encodes an ``(H, W, 3)`` uint8 array as RGB PNG bytes, an ``(H, W, 4)`` one as RGBA
+/// (straight alpha).
 #[pyfunction]
 pub fn encode_png<'py>(
     py: Python<'py>,
     image: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let (w, h, bytes) = rgb_bytes(image)?;
+    let (w, h, channels, bytes) = rgb_bytes(image)?;
     let png = py
-        .detach(move || litpipe_io::image::encode_png(w, h, &bytes))
-        .map_err(|e| PyRuntimeError::new_err(format!("PNG encoding failed: {e}")))?;
+        .detach(move || encode(w, h, channels, &bytes))
+        .map_err(PyRuntimeError::new_err)?;
     Ok(PyBytes::new(py, &png))
 }
 
-/// Writes an ``(H, W, 3)`` uint8 array to ``path`` as PNG, atomically (a temporary file
-/// renamed into place), as the CLI does.
+/// Writes an ``(H, W, 3)`` uint8 array to ``path`` as PNG (an ``(H, W, 4)`` one as RGBA),
+/// atomically (a temporary file renamed into place), as the CLI does.
 #[pyfunction]
 pub fn write_png(path: PathBuf, image: &Bound<'_, PyAny>) -> PyResult<()> {
-    let (w, h, bytes) = rgb_bytes(image)?;
-    image
-        .py()
-        .detach(move || litpipe_io::image::write_png(&path, w, h, &bytes))
+    let (w, h, channels, bytes) = rgb_bytes(image)?;
+    let py = image.py();
+    if channels == 3 {
+        return py
+            .detach(move || litpipe_io::image::write_png(&path, w, h, &bytes))
+            .map_err(errors::load);
+    }
+    let png = py
+        .detach(|| encode(w, h, channels, &bytes))
+        .map_err(PyRuntimeError::new_err)?;
+    py.detach(move || litpipe_io::image::write_atomically(&path, &png))
         .map_err(errors::load)
 }

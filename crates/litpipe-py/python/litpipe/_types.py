@@ -13,7 +13,8 @@ __all__ = ["Image", "Frame"]
 
 class Image(np.ndarray):
     """A rendered image: an ``(H, W, 3)`` numpy array (uint8 bytes, or float32 linear
-    intensities), row 0 at the top.
+    intensities), row 0 at the top; ``(H, W, 4)`` with the ``alpha`` setting, the fourth
+    channel the straight alpha (uint8 bytes, or 0..1 in a float32 image).
 
     Being an ``ndarray`` it works wherever arrays do: ``PIL.Image.fromarray(img)``,
     ``matplotlib.pyplot.imshow(img)``, ``numpy.array_equal``. In Jupyter it shows itself
@@ -27,7 +28,7 @@ class Image(np.ndarray):
         return np.asarray(data).view(cls)
 
     def to_uint8(self) -> np.ndarray:
-        """The image as a plain ``(H, W, 3)`` uint8 array (float images clamped to [0, 1] and
+        """The image as a plain ``(H, W, 3)`` (or ``(H, W, 4)``) uint8 array (float images clamped to [0, 1] and
         scaled by 255 with rounding)."""
         a = np.asarray(self).view(np.ndarray)
         if a.dtype == np.uint8:
@@ -37,7 +38,7 @@ class Image(np.ndarray):
         raise TypeError(f"an Image must be uint8 or float to be encoded, got dtype {a.dtype}")
 
     def png(self) -> bytes:
-        """The image encoded as PNG."""
+        """The image encoded as PNG (RGBA if it has an alpha channel)."""
         from ._litpipe import encode_png
 
         return encode_png(self.to_uint8())
@@ -50,7 +51,7 @@ class Image(np.ndarray):
         write_png(os.fspath(path), self.to_uint8())
 
     def _repr_png_(self) -> Optional[bytes]:
-        if self.ndim == 3 and self.shape[2] == 3 and self.shape[0] > 0 and self.shape[1] > 0:
+        if self.ndim == 3 and self.shape[2] in (3, 4) and self.shape[0] > 0 and self.shape[1] > 0:
             return self.png()
         return None
 
