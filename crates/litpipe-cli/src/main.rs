@@ -11,6 +11,7 @@ use std::time::Instant;
 mod aov;
 mod gallery;
 mod mesh_cmd;
+mod serve;
 
 #[derive(Parser)]
 #[command(
@@ -73,6 +74,8 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
+    /// Serve the browser page (and with --api a render service) on 127.0.0.1; prints the URL.
+    Serve(serve::ServeArgs),
     /// Check or repair a mesh's topology (T-junctions, duplicates, winding).
     Mesh {
         #[command(subcommand)]
@@ -119,8 +122,8 @@ enum MeshCommand {
     },
 }
 
-#[derive(Args, Clone)]
-struct Overrides {
+#[derive(Args, Clone, Default)]
+pub(crate) struct Overrides {
     /// Shading mode.
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
@@ -266,11 +269,12 @@ impl Overrides {
         }
     }
 
-    /// The view of a mesh file's quick look.
-    fn view(&self) -> Result<litpipe_io::framing::View, Failure> {
+    /// The view of a mesh file's quick look; `dashes` is how the options are spelled in
+    /// messages (`"--"` on the command line, `""` for the service's query parameters).
+    fn view(&self, dashes: &str) -> Result<litpipe_io::framing::View, Failure> {
         for (name, value, limit) in [
-            ("--azimuth", self.azimuth, f32::MAX),
-            ("--elevation", self.elevation, 90.0),
+            ("azimuth", self.azimuth, f32::MAX),
+            ("elevation", self.elevation, 90.0),
         ] {
             if let Some(v) = value
                 && !(v.is_finite() && v.abs() <= limit)
@@ -280,7 +284,7 @@ impl Overrides {
                 } else {
                     "a finite number of degrees"
                 };
-                return Err(Failure(format!("{name} must be {range}, got {v}")));
+                return Err(Failure(format!("{dashes}{name} must be {range}, got {v}")));
             }
         }
         Ok(litpipe_io::framing::View {
@@ -291,7 +295,7 @@ impl Overrides {
 }
 
 /// A failure to report: one line, then a non-zero exit.
-struct Failure(String);
+pub(crate) struct Failure(pub(crate) String);
 
 impl From<LoadError> for Failure {
     fn from(e: LoadError) -> Self {
@@ -300,49 +304,122 @@ impl From<LoadError> for Failure {
 }
 
 /// Samples per pixel of a mesh file's quick look.
-const QUICK_LOOK_SAMPLES: u32 = 4;
+pub(crate) const QUICK_LOOK_SAMPLES: u32 = 4;
 
-/// Loads the scene (or the built-in room) and applies the command-line overrides.
-/// A mesh file's quick look gets `quick_look_samples` per pixel unless `--samples` says.
-fn load(
-    scene: Option<&Path>,
+/// What to render: the built-in room, a file on disk, or bytes posted to the service.
+pub(crate) enum Input<'a> {
+    /// A scene or mesh file on disk; None (or "room" where no such file exists): the room.
+    Path(Option<&'a Path>),
+    /// A mesh file's bytes: `name` names it in messages, `files` opens the files it names.
+    Mesh {
+        name: &'a Path,
+        format: litpipe_io::mesh_file::Format,
+        bytes: &'a [u8],
+        files: &'a dyn litpipe_io::mesh_file::Files,
+    },
+    /// A scene file's text, whose mesh files are looked up in `files` alone.
+    Scene {
+        name: &'a Path,
+        source: &'a str,
+        files: &'a dyn litpipe_io::mesh_file::Files,
+    },
+}
+
+/// Where the overrides came from, for messages: the command line or the service's query.
+#[derive(Clone, Copy)]
+pub(crate) enum Origin {
+    CommandLine,
+    Query,
+}
+
+impl Origin {
+    fn dashes(self) -> &'static str {
+        match self {
+            Origin::CommandLine => "--",
+            Origin::Query => "",
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Origin::CommandLine => "command line",
+            Origin::Query => "query",
+        }
+    }
+}
+
+/// Loads the scene (or the built-in room) and applies the overrides, with the warnings the
+/// files gave. A mesh file's quick look gets `quick_look_samples` per pixel unless `samples`
+/// says. The command line's `render` and the service's `POST /render` both load through here.
+pub(crate) fn load(
+    input: Input,
     overrides: &Overrides,
     quick_look_samples: u32,
-) -> Result<Scene, Failure> {
-    let mut scene = match scene {
-        None => litpipe_io::default_scene(),
-        Some(p) if p == Path::new("room") && !p.exists() => litpipe_io::default_scene(),
-        Some(p) => {
-            // A mesh file's quick look is anti-aliased unless asked otherwise.
-            let mut render = RenderSettings {
-                samples: quick_look_samples,
-                ..RenderSettings::default()
-            };
-            overrides.apply(&mut render);
+    origin: Origin,
+) -> Result<(Scene, Vec<String>), Failure> {
+    let d = origin.dashes();
+    // A mesh file's quick look is anti-aliased unless asked otherwise.
+    let mut render = RenderSettings {
+        samples: quick_look_samples,
+        ..RenderSettings::default()
+    };
+    overrides.apply(&mut render);
+    let scene_view = |name: &Path| {
+        if overrides.azimuth.is_some() || overrides.elevation.is_some() {
+            return Err(Failure(format!(
+                "{}: {d}azimuth and {d}elevation choose the view of a mesh file; a scene file has its own [camera]",
+                name.display()
+            )));
+        }
+        Ok(())
+    };
+    let (mut scene, warnings) = match input {
+        Input::Path(None) => (litpipe_io::default_scene(), Vec::new()),
+        Input::Path(Some(p)) if p == Path::new("room") && !p.exists() => {
+            (litpipe_io::default_scene(), Vec::new())
+        }
+        Input::Path(Some(p)) => {
             let is_scene = p
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-            if is_scene && (overrides.azimuth.is_some() || overrides.elevation.is_some()) {
-                return Err(Failure(format!(
-                    "{}: --azimuth and --elevation choose the view of a mesh file; a scene file has its own [camera]",
-                    p.display()
-                )));
+            if is_scene {
+                scene_view(p)?;
             }
-            let (scene, warnings) =
-                litpipe_io::load_scene_or_mesh_from(p, render, overrides.view()?)?;
-            for w in warnings {
-                eprintln!("litpipe: warning: {w}");
-            }
-            scene
+            litpipe_io::load_scene_or_mesh_from(p, render, overrides.view(d)?)?
+        }
+        Input::Mesh {
+            name,
+            format,
+            bytes,
+            files,
+        } => {
+            let view = overrides.view(d)?;
+            let file = litpipe_io::mesh_file::read(format, name, bytes, files)?;
+            let scene = litpipe_io::quick_look(&file, render, view);
+            (scene, file.warnings)
+        }
+        Input::Scene {
+            name,
+            source,
+            files,
+        } => {
+            scene_view(name)?;
+            let parsed = litpipe_io::scene_file::parse_in(source, name, files)?;
+            (parsed.scene, parsed.warnings)
         }
     };
     overrides.apply(&mut scene.render);
     // Range checks for the overrides, which bypass the file's checks.
-    litpipe::validate::scene(&scene).map_err(|e| Failure(format!("command line: {e}")))?;
-    Ok(scene)
+    litpipe::validate::scene(&scene).map_err(|e| Failure(format!("{}: {e}", origin.name())))?;
+    Ok((scene, warnings))
 }
 
-fn renderer(overrides: &Overrides) -> Result<Renderer, Failure> {
+fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("litpipe: warning: {w}");
+    }
+}
+
+pub(crate) fn renderer(overrides: &Overrides) -> Result<Renderer, Failure> {
     let r = match overrides.simd {
         None => Renderer::new(overrides.threads),
         Some(level) => Renderer::with_simd(overrides.threads, level.into()),
@@ -355,21 +432,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         scene: None,
         output: PathBuf::from("render.png"),
         aov: Vec::new(),
-        overrides: Overrides {
-            shading: None,
-            width: None,
-            height: None,
-            interpolation: None,
-            specular: None,
-            encoding: None,
-            threads: 0,
-            simd: None,
-            azimuth: None,
-            elevation: None,
-            background: None,
-            samples: None,
-            alpha: false,
-        },
+        overrides: Overrides::default(),
     });
     match command {
         Command::Render {
@@ -379,7 +442,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             overrides,
         } => {
             let aovs = aov::parse(&aov).map_err(Failure)?;
-            let scene = load(scene.as_deref(), &overrides, QUICK_LOOK_SAMPLES)?;
+            let (scene, warnings) = load(
+                Input::Path(scene.as_deref()),
+                &overrides,
+                QUICK_LOOK_SAMPLES,
+                Origin::CommandLine,
+            )?;
+            print_warnings(&warnings);
             let frame = renderer(&overrides)?
                 .render_with(&scene, aov::outputs(&aovs))
                 .map_err(|e| Failure(e.to_string()))?;
@@ -398,7 +467,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             // Benchmarks keep one sample unless `--samples` asks for more, so that a mesh file's
             // frames compare with earlier runs.
-            let scene = load(Some(&scene), &overrides, 1)?;
+            let (scene, warnings) = load(
+                Input::Path(Some(&scene)),
+                &overrides,
+                1,
+                Origin::CommandLine,
+            )?;
+            print_warnings(&warnings);
             let r = renderer(&overrides)?;
             let mut times = Vec::with_capacity(frames as usize);
             let mut stages: [Vec<f64>; 3] = Default::default();
@@ -471,6 +546,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
+        Command::Serve(args) => serve::run(args),
         Command::Mesh { command } => {
             let json = match command {
                 MeshCommand::Info { file } => mesh_cmd::info(&file),

@@ -41,12 +41,18 @@ pub fn encode_png_rgba(
 /// Writes a rendered frame as PNG to `path`, atomically: RGBA if it has an alpha plane
 /// (`render.alpha`), RGB otherwise.
 pub fn write_frame_png(path: &Path, frame: &litpipe::Frame) -> Result<(), LoadError> {
-    if frame.alpha.is_none() {
-        return write_png(path, frame.width, frame.height, &frame.color);
-    }
-    let bytes = encode_png_rgba(frame.width, frame.height, &frame.rgba())
+    let bytes = encode_frame_png(frame)
         .map_err(|e| LoadError::new(path, ErrorKind::Io, format!("PNG encoding failed: {e}")))?;
     write_atomically(path, &bytes)
+}
+
+/// Encodes a rendered frame as PNG, as [`write_frame_png`] writes it: RGBA if it has an alpha
+/// plane (`render.alpha`), RGB otherwise.
+pub fn encode_frame_png(frame: &litpipe::Frame) -> Result<Vec<u8>, png::EncodingError> {
+    match frame.alpha {
+        None => encode_png(frame.width, frame.height, &frame.color),
+        Some(_) => encode_png_rgba(frame.width, frame.height, &frame.rgba()),
+    }
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, then a rename.

@@ -231,6 +231,31 @@ pub struct ObjectSource {
 
 /// [`parse_with_warnings`], with what became of each `[[objects]]` entry.
 pub fn parse_detailed(source: &str, file: &Path, base: &Path) -> Result<Parsed, LoadError> {
+    parse_from(source, file, MeshSource::Dir(base))
+}
+
+/// [`parse_detailed`] with the mesh files read from `files` instead of a folder: a scene's
+/// `mesh = NAME` and the files its mesh files name (an OBJ's `.mtl`, a glTF's buffers) are
+/// looked up by `files` alone, so nothing outside it is ever opened (the service's posted
+/// scenes, which may name only the parts posted with them).
+pub fn parse_in(
+    source: &str,
+    file: &Path,
+    files: &dyn mesh_file::Files,
+) -> Result<Parsed, LoadError> {
+    parse_from(source, file, MeshSource::Files(files))
+}
+
+/// Where a scene's mesh files are read from.
+#[derive(Clone, Copy)]
+enum MeshSource<'a> {
+    /// A folder on disk: paths are relative to it.
+    Dir(&'a Path),
+    /// Named files, and nothing else.
+    Files(&'a dyn mesh_file::Files),
+}
+
+fn parse_from(source: &str, file: &Path, base: MeshSource) -> Result<Parsed, LoadError> {
     let doc = DeTable::parse(source).ok();
     let raw: RawScene =
         toml::from_str(source).map_err(|e| toml_error(file, source, doc.as_ref(), &e))?;
@@ -443,7 +468,11 @@ fn v3(a: [f32; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
 
-fn resolve(raw: RawScene, cx: &Cx, base: &Path) -> Result<(Scene, Vec<ObjectSource>), LoadError> {
+fn resolve(
+    raw: RawScene,
+    cx: &Cx,
+    base: MeshSource,
+) -> Result<(Scene, Vec<ObjectSource>), LoadError> {
     let defaults = RenderSettings::default();
     let r = raw.render;
     let side = |v: Option<Spanned<i64>>, default: u32, name: &str| -> Result<u32, LoadError> {
@@ -757,7 +786,7 @@ fn object_mesh(
     i: usize,
     o: &RawObject,
     cx: &Cx,
-    base: &Path,
+    base: MeshSource,
     cache: &mut HashMap<(String, String), ObjectMesh>,
 ) -> Result<ObjectMesh, LoadError> {
     let name = o.mesh.get_ref();
@@ -802,8 +831,25 @@ fn object_mesh(
                 ),
             ));
         }
-        let path: PathBuf = base.join(name);
-        let file = mesh_file::load_file(&path).map_err(|e| {
+        let (path, read): (PathBuf, Result<_, LoadError>) = match base {
+            MeshSource::Dir(base) => {
+                let path = base.join(name);
+                let read = mesh_file::load_file(&path);
+                (path, read)
+            }
+            MeshSource::Files(files) => {
+                let path = files.path(name);
+                let read = match mesh_file::Format::of_path(&path) {
+                    None => Err(mesh_file::unsupported(&path)),
+                    Some(format) => files
+                        .read(name)
+                        .map_err(|e| LoadError::io(&path, &e))
+                        .and_then(|bytes| mesh_file::read(format, &path, &bytes, files)),
+                };
+                (path, read)
+            }
+        };
+        let file = read.map_err(|e| {
             if e.kind == ErrorKind::NotFound {
                 LoadError {
                     kind: ErrorKind::NotFound,

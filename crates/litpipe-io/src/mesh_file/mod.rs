@@ -204,7 +204,7 @@ pub fn read(
     }
 }
 
-fn unsupported(path: &Path) -> LoadError {
+pub(crate) fn unsupported(path: &Path) -> LoadError {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())
