@@ -1,9 +1,9 @@
 # One command runs every check: `make test`. CI (.ci/run) calls exactly this.
 CARGO ?= cargo
 
-.PHONY: test check fmt lint unit render doc browser python
+.PHONY: test check fmt lint unit render doc browser python service
 
-test: fmt lint unit doc python browser
+test: fmt lint unit doc python browser service
 
 fmt:
 	$(CARGO) fmt --all -- --check
@@ -25,6 +25,13 @@ python:
 # playwright-core if missing).
 browser:
 	bash scripts/test-browser.sh
+
+# `litpipe serve --api` under load and faults for 20 s (32 connections, good and bad requests,
+# slow clients, disconnects; status codes, memory, counts back to rest). Uses the test
+# profile's binary that `make unit` builds. A longer run: scripts/load-test.py --seconds 300.
+service:
+	$(CARGO) build --profile test -p litpipe-cli --bin litpipe
+	python3 scripts/load-test.py --bin target/debug/litpipe --seconds 20
 
 # Renders the default scene (the lecture's room) to render.png.
 render:

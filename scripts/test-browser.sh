@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The browser test: builds the WebAssembly module and the native reference renderer, serves
-# web/ on a free port of 127.0.0.1, and runs web/test/browser.test.mjs (node --test) in
-# headless Chromium through playwright-core. Installs Chromium (Debian's package) and
+# The browser test: checks that the committed WebAssembly module is what its sources build
+# (scripts/build-wasm.sh --check), builds the native reference renderer and the litpipe binary,
+# serves the page with `litpipe serve` (the binary copied into a temporary folder, with no
+# checkout around it, so the page and module come from the binary alone), and runs
+# web/test/browser.test.mjs (node --test) in headless Chromium through playwright-core. Installs Chromium (Debian's package) and
 # playwright-core (into web/test/node_modules) when they are missing. Exits non-zero on failure.
 #
 #   scripts/test-browser.sh
@@ -26,28 +28,36 @@ if [ ! -f web/test/node_modules/playwright-core/package.json ]; then
     (cd web/test && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm install --no-audit --no-fund)
 fi
 
-# The module the page loads and the native renderer it is compared with.
-scripts/build-wasm.sh
+# The module the page loads (committed; checked against its sources), the native renderer it
+# is compared with, and the binary that serves it (the test profile's, as `make unit` builds
+# it, so nothing is built twice).
+scripts/build-wasm.sh --check
 cargo build --release -p litpipe-wasm --example native_ref
+cargo build --profile test -p litpipe-cli --bin litpipe
 
-# A static server on a free port.
-PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-SERVER_LOG=$(mktemp)
-python3 -m http.server --directory web --bind 127.0.0.1 "$PORT" >"$SERVER_LOG" 2>&1 &
+# `litpipe serve` on a free port, run from a temporary folder outside the checkout.
+RUN=$(mktemp -d)
+mkdir "$RUN/bin" "$RUN/cwd"
+cp "$CARGO_TARGET_DIR/debug/litpipe" "$RUN/bin/litpipe"
+(cd "$RUN/cwd" && exec "$RUN/bin/litpipe" serve --port 0 >"$RUN/log" 2>&1) &
 SERVER=$!
 cleanup() {
     kill "$SERVER" 2>/dev/null || true
     wait "$SERVER" 2>/dev/null || true
-    rm -f "$SERVER_LOG"
+    rm -rf "$RUN"
 }
 trap cleanup EXIT
-for _ in $(seq 50); do
-    curl -fsS -o /dev/null "http://127.0.0.1:$PORT/index.html" 2>/dev/null && break
+URL=""
+for _ in $(seq 100); do
+    URL=$(grep -o 'http://127.0.0.1:[0-9]*/' "$RUN/log" 2>/dev/null || true)
+    [ -n "$URL" ] && break
     sleep 0.1
 done
+[ -n "$URL" ] || { echo "litpipe serve did not start: $(cat "$RUN/log")" >&2; exit 1; }
+cmp <(curl -fsS "${URL}litpipe_wasm.wasm") web/litpipe_wasm.wasm
 
 status=0
-LITPIPE_URL="http://127.0.0.1:$PORT/" \
+LITPIPE_URL="$URL" \
 LITPIPE_NATIVE_REF="$CARGO_TARGET_DIR/release/examples/native_ref" \
 LITPIPE_SCREENSHOT="$ROOT/target/browser-screenshot.png" \
     node --test --test-reporter=spec web/test/browser.test.mjs || status=$?

@@ -21,7 +21,7 @@ use axum::routing::{get, post};
 use clap::ValueEnum;
 use http_body_util::BodyExt;
 use litpipe_io::error::escaped;
-use litpipe_io::mesh_file::{Format, NoFiles};
+use litpipe_io::mesh_file::Format;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -265,6 +265,7 @@ async fn read_body(body: Body, limit: usize, timeout: Duration) -> Result<Vec<u8
 async fn read_multipart(
     parts: axum::http::request::Parts,
     bytes: Vec<u8>,
+    max_triangles: usize,
 ) -> Result<Posted, ApiError> {
     let request = Request::from_parts(parts, Body::from(bytes));
     let malformed = |e: axum::extract::multipart::MultipartError| {
@@ -274,7 +275,7 @@ async fn read_multipart(
         .await
         .map_err(|e| bad(format!("malformed multipart body: {}", e.body_text())))?;
     let mut scene: Option<(String, String)> = None;
-    let mut files = Parts::default();
+    let mut files = Parts::limited(max_triangles);
     let mut first_file: Option<String> = None;
     while let Some(field) = multipart.next_field().await.map_err(malformed)? {
         let field_name = field.name().map(str::to_string);
@@ -319,7 +320,7 @@ async fn read_multipart(
                 name: path,
                 format,
                 bytes,
-                parts: Parts::default(),
+                parts: Parts::limited(max_triangles),
             })
         }
         _ => Err(bad(
@@ -367,15 +368,15 @@ async fn render_request(shared: &Arc<Shared>, request: Request) -> Result<Vec<u8
             name: PathBuf::from(format!("body.{}", format.extension())),
             format,
             bytes,
-            parts: Parts::default(),
+            parts: Parts::limited(limits.max_triangles),
         },
         Kind::Scene => Posted::Scene {
             name: "scene.toml".into(),
             source: String::from_utf8(bytes)
                 .map_err(|_| bad("scene.toml: the scene is not UTF-8 text"))?,
-            parts: Parts::default(),
+            parts: Parts::limited(limits.max_triangles),
         },
-        Kind::Multipart => read_multipart(parts, bytes).await?,
+        Kind::Multipart => read_multipart(parts, bytes, limits.max_triangles).await?,
     };
     let render_time = limits.duration(limits.max_render_seconds);
     let slot = tokio::time::timeout(render_time, shared.slots.clone().acquire_owned())
@@ -429,7 +430,7 @@ fn render_posted(
                 name,
                 format: *format,
                 bytes,
-                files: if parts.is_empty() { &NoFiles } else { parts },
+                files: parts,
             };
             (
                 crate::load(input, overrides, QUICK_LOOK_SAMPLES, Origin::Query),

@@ -17,6 +17,8 @@ pub(crate) struct Parts {
     files: BTreeMap<String, Vec<u8>>,
     /// The names looked up that no part has, for the message of a failed load.
     missing: Mutex<Vec<String>>,
+    /// What a glTF part may draw (`--max-triangles`), checked before the reader allocates.
+    max_elements: Option<usize>,
 }
 
 /// Checks that `name` is a plain file name: what a part may be called.
@@ -54,14 +56,17 @@ impl Parts {
         Ok(())
     }
 
+    /// No parts yet; a glTF part may draw at most `max_triangles` triangles and vertices.
+    pub(crate) fn limited(max_triangles: usize) -> Parts {
+        Parts {
+            max_elements: Some(max_triangles),
+            ..Parts::default()
+        }
+    }
+
     /// How many parts there are.
     pub(crate) fn len(&self) -> usize {
         self.files.len()
-    }
-
-    /// Whether no part was posted.
-    pub(crate) fn is_empty(&self) -> bool {
-        self.files.is_empty()
     }
 
     /// Takes the part `name` out.
@@ -106,6 +111,10 @@ impl Files for Parts {
 
     fn path(&self, name: &str) -> PathBuf {
         PathBuf::from(name)
+    }
+
+    fn max_elements(&self) -> usize {
+        self.max_elements.unwrap_or(usize::MAX)
     }
 }
 

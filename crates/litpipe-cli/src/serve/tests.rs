@@ -484,6 +484,49 @@ async fn each_limit_is_enforced() {
     );
 }
 
+/// A glTF of one triangle's accessor drawn by `n` primitives: n triangles from 48 bytes.
+fn gltf_drawing_one_triangle(n: usize) -> String {
+    let prim = r#"{"attributes":{"POSITION":0}}"#;
+    let prims = vec![prim; n].join(",");
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{prims}]}}],"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],"bufferViews":[{{"buffer":0,"byteLength":36}}],"buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}]}}"#
+    )
+}
+
+#[tokio::test]
+async fn a_gltf_that_multiplies_its_bytes_is_stopped_before_it_allocates() {
+    let (app, _) = service(Limits {
+        max_triangles: 500,
+        ..limits()
+    });
+    let a = send(
+        &app,
+        post(
+            "/render?width=8&height=8",
+            "model/gltf+json",
+            gltf_drawing_one_triangle(150),
+        ),
+    )
+    .await;
+    assert_eq!(a.png_size(), (8, 8));
+    let a = send(
+        &app,
+        post(
+            "/render?width=8&height=8",
+            "model/gltf+json",
+            gltf_drawing_one_triangle(200),
+        ),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::BAD_REQUEST);
+    assert!(
+        a.error()
+            .contains("draws more than 500 vertices or triangles"),
+        "{}",
+        a.error()
+    );
+}
+
 /// A body of these chunks, without a Content-Length.
 fn futures_chunks(chunks: Vec<Bytes>) -> Body {
     let (tx, rx) = tokio::sync::mpsc::channel::<Result<Bytes, std::io::Error>>(chunks.len().max(1));

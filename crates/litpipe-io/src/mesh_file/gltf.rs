@@ -63,6 +63,9 @@ struct Limits {
     /// Bytes of zeros that sparse accessors without a buffer view may declare: 64 times the
     /// file's size, plus 1 MiB.
     zeros: usize,
+    /// Vertices, and triangles, the drawn mesh may have: [`scene::MAX_ELEMENTS`], or fewer
+    /// where the caller's [`Files::max_elements`] says.
+    elements: usize,
 }
 
 impl Ctx<'_> {
@@ -156,6 +159,7 @@ pub(crate) fn read(path: &Path, bytes: &[u8], files: &dyn Files) -> Result<MeshF
         root: &root,
         limits: Limits {
             zeros: bytes.len().saturating_mul(64).saturating_add(1 << 20),
+            elements: files.max_elements().min(scene::MAX_ELEMENTS),
         },
     };
     let draws = draws(&ctx)?;

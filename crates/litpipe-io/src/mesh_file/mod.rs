@@ -126,6 +126,12 @@ pub trait Files {
     fn read(&self, name: &str) -> std::io::Result<Vec<u8>>;
     /// The path under which `name` is reported in messages and kept in [`TextureRef::File`].
     fn path(&self, name: &str) -> PathBuf;
+    /// Most vertices, and triangles, that a reader whose file can multiply its own bytes (a
+    /// glTF's nodes and primitives drawing the same accessors) may make, checked before it
+    /// allocates them: a caller bounding memory (the service) lowers it.
+    fn max_elements(&self) -> usize {
+        usize::MAX
+    }
 }
 
 /// The files in a folder: a mesh file's neighbours on disk.

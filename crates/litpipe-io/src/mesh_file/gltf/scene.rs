@@ -263,9 +263,10 @@ pub(super) fn plan(
             };
             vertices = vertices.saturating_add(plan.positions.count);
             triangles = triangles.saturating_add(plan.triangles());
-            if vertices > MAX_ELEMENTS || triangles > MAX_ELEMENTS {
+            let most = ctx.limits.elements;
+            if vertices > most || triangles > most {
                 return Err(ctx.invalid(format!(
-                    "the scene draws more than {MAX_ELEMENTS} vertices or triangles (at {me}, \
+                    "the scene draws more than {most} vertices or triangles (at {me}, \
                      drawn by nodes[{}]); litpipe reads at most that many",
                     draw.node
                 )));
