@@ -30,7 +30,7 @@ browser:
 # slow clients, disconnects; status codes, memory, counts back to rest). Uses the test
 # profile's binary that `make unit` builds. A longer run: scripts/load-test.py --seconds 300.
 service:
-	$(CARGO) build --profile test -p litpipe-cli --bin litpipe
+	$(CARGO) test --workspace --no-run
 	python3 scripts/load-test.py --bin target/debug/litpipe --seconds 20
 
 # Renders the default scene (the lecture's room) to render.png.

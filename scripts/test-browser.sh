@@ -29,11 +29,11 @@ if [ ! -f web/test/node_modules/playwright-core/package.json ]; then
 fi
 
 # The module the page loads (committed; checked against its sources), the native renderer it
-# is compared with, and the binary that serves it (the test profile's, as `make unit` builds
-# it, so nothing is built twice).
+# is compared with, and the binary that serves it (target/debug/litpipe, which `make unit`
+# builds with the test profile: a no-op here after it).
 scripts/build-wasm.sh --check
 cargo build --release -p litpipe-wasm --example native_ref
-cargo build --profile test -p litpipe-cli --bin litpipe
+cargo test --workspace --no-run
 
 # `litpipe serve` on a free port, run from a temporary folder outside the checkout.
 RUN=$(mktemp -d)
