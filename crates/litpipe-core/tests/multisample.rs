@@ -244,3 +244,76 @@ fn a_sample_count_other_than_a_power_of_two_up_to_16_is_an_error() {
     s.render.samples = 32;
     assert!(Renderer::new(1).unwrap().render(&s).is_err());
 }
+
+#[test]
+fn dense_coloured_meshes_give_the_scalar_levels_image_at_every_level() {
+    // Phong's mixed pixels are lit many at a time at the SIMD levels (in batches of a few
+    // thousand entries per tile) and one at a time by the scalar reference. A dense sphere
+    // filling the frame makes nearly every pixel mixed, by several triangles, so that a tile
+    // holds more entries than one batch at 8 and 16 samples; half its vertices coloured and a
+    // plain quad beside it put uncoloured objects into a coloured frame.
+    let sphere = smooth_sphere(1.0, 160, 80);
+    let n = sphere.positions().len();
+    let colors = (0..n)
+        .map(|i| {
+            let t = i as f32 / n as f32;
+            Vec3::new(0.2 + 0.8 * t, 1.0 - 0.7 * t, 0.5 + 0.5 * (7.0 * t).sin())
+        })
+        .collect();
+    let sphere = sphere.with_colors(colors).unwrap();
+    let quad = Mesh::new(
+        vec![
+            Vec3::new(-3.0, -3.0, -1.5),
+            Vec3::new(3.0, -3.0, -1.5),
+            Vec3::new(3.0, 3.0, -1.5),
+            Vec3::new(-3.0, 3.0, -1.5),
+        ],
+        vec![[0, 1, 2], [0, 2, 3]],
+    )
+    .unwrap();
+    let quad = litpipe::normals::apply(quad, litpipe::NormalMode::Face);
+    for samples in [4, 8, 16] {
+        for (alpha, interpolation) in [
+            (false, Interpolation::Perspective),
+            (true, Interpolation::Screen),
+        ] {
+            let s = scene(
+                RenderSettings {
+                    samples,
+                    alpha,
+                    interpolation,
+                    background: Vec3::new(0.1, 0.2, 0.3),
+                    ..settings(128, 96, Shading::Phong)
+                },
+                perspective_camera(Vec3::new(0.2, 0.3, 2.6), Vec3::ZERO, 50.0, 0.5, 20.0),
+                vec![
+                    object(sphere.clone(), shiny()),
+                    object(quad.clone(), Material::default()),
+                ],
+                point_and_directional(),
+                Vec3::splat(0.1),
+            );
+            let reference = Renderer::with_simd(1, SimdLevel::Scalar)
+                .unwrap()
+                .render(&s)
+                .unwrap();
+            // Shaded (not background) pixels: the sphere and the quad cover the frame.
+            let bg = reference.color[..3].to_vec();
+            let covered = reference.color.chunks(3).filter(|p| *p != bg).count();
+            assert!(covered > 128 * 96 / 2, "{covered} pixels covered");
+            for level in SimdLevel::levels_under_test() {
+                for threads in [1, 2] {
+                    let got = Renderer::with_simd(threads, level)
+                        .unwrap()
+                        .render(&s)
+                        .unwrap();
+                    assert!(
+                        got.color == reference.color && got.alpha == reference.alpha,
+                        "{samples} samples, alpha {alpha}: {level:?} on {threads} threads \
+                         differs from the scalar level"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -577,7 +577,15 @@ fn render_frame(
         }
         let mut mixed = 0;
         if multisample {
-            shade::resolve::resolve_tile(&inputs, rect, sample_buffers, buf, &target, outputs);
+            shade::resolve::resolve_tile(
+                &inputs,
+                rect,
+                sample_buffers,
+                buf,
+                gbuffer,
+                &target,
+                outputs,
+            );
             mixed = sample_buffers.mixed.len();
         }
         // Counted in u32, which vectorises (a usize count does not, on baseline x86-64).

@@ -5,6 +5,7 @@
 use super::gouraud::TriColors;
 use super::phong::TriGeometry;
 use super::planes::{LanePlanes, Planes};
+use super::resolve_lanes::RESOLVE_CACHE;
 use super::runs::CACHE;
 use crate::lanes::{V3, Wide};
 use crate::pipeline::raster::NO_TRIANGLE;
@@ -221,6 +222,24 @@ pub(crate) struct GBuffer {
     /// (Red, green and blue in the low three bytes: one store per pixel.)
     pub(super) rgb: Vec<u32>,
     pub(super) stage: Stage,
+    /// Multisampling's mixed pixels lit many at a time (`resolve_lanes`): each entry's number
+    /// of samples and unclamped colour, by entry, and the pixels they belong to.
+    pub(super) weight: Vec<f32>,
+    pub(super) lit: [Vec<f32>; 3],
+    pub(super) mixed: Vec<MixedPixel>,
+    /// Their triangles' constants, materials and surface colours' planes, at
+    /// `id % RESOLVE_CACHE`.
+    pub(super) resolve_cache: Vec<(u32, (TriGeometry, u32, Planes<3>))>,
+}
+
+/// A mixed pixel whose entries (one per triangle that covers any of its samples) are
+/// `first..first + n` in the G-buffer, with `uncovered` samples of background.
+#[derive(Clone, Copy)]
+pub(super) struct MixedPixel {
+    pub(super) at: u16,
+    pub(super) first: u16,
+    pub(super) n: u8,
+    pub(super) uncovered: u8,
 }
 
 impl GBuffer {
@@ -268,6 +287,22 @@ impl GBuffer {
             // Padded: a group of Gouraud pixels may write past the tile's last one.
             rgb: vec![0; n],
             stage: Stage::new(),
+            weight: vec![0.0; n],
+            lit: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            mixed: Vec::with_capacity((TILE * TILE) as usize),
+            resolve_cache: vec![
+                (
+                    NO_TRIANGLE,
+                    (
+                        TriGeometry {
+                            planes: Planes::UNUSED
+                        },
+                        0,
+                        Planes::UNUSED
+                    )
+                );
+                RESOLVE_CACHE
+            ],
         }
     }
 

@@ -22,6 +22,7 @@
 //! - `runs`: the runs of one triangle's pixels in a tile, and what is decided per run;
 //! - `flat`, `gouraud`, `phong`: each shading mode's colour-only tile paths;
 //! - `gbuffer`: the G-buffer, staging area and caches of the many-wide passes;
+//! - `resolve`, `resolve_lanes`: multisampling's mixed pixels, one at a time or many (Phong);
 //! - `encode`: colours into bytes and bytes into the frame's rows.
 
 mod encode;
@@ -31,6 +32,7 @@ mod gouraud;
 mod phong;
 mod planes;
 pub(crate) mod resolve;
+mod resolve_lanes;
 mod runs;
 
 pub(crate) use encode::fill_background;

@@ -397,7 +397,7 @@ fn put_run<W: Wide<N>, const N: usize, const COLORED: bool>(
 /// Interpolates the staged pixels (and their colours, if `COLORED`) into the G-buffer from
 /// entry `count` on; returns the new count.
 #[inline(always)]
-fn flush_stage<W: Wide<N>, const N: usize, const COLORED: bool>(
+pub(super) fn flush_stage<W: Wide<N>, const N: usize, const COLORED: bool>(
     gb: &mut GBuffer,
     mut count: usize,
     perspective: bool,
@@ -482,64 +482,60 @@ fn light_groups<W: Wide<N>, const N: usize, const COLORED: bool>(
     count: usize,
     ctx: &FrameContext,
 ) {
-    // The entries as groups of `N`, checked once here rather than at every group.
-    let padded = count.next_multiple_of(N);
-    let (px, py, pz) = (
-        groups::<N>(&gb.px, padded),
-        groups::<N>(&gb.py, padded),
-        groups::<N>(&gb.pz, padded),
-    );
-    let (nx, ny, nz) = (
-        groups::<N>(&gb.nx, padded),
-        groups::<N>(&gb.ny, padded),
-        groups::<N>(&gb.nz, padded),
-    );
-    let (cr, cg, cb) = if COLORED {
-        (
-            groups::<N>(&gb.cr, padded),
-            groups::<N>(&gb.cg, padded),
-            groups::<N>(&gb.cb, padded),
-        )
-    } else {
-        (&[][..], &[][..], &[][..])
-    };
-    let materials = gb.material[..padded].as_chunks::<N>().0;
-    let pixels = gb.pixel[..padded].as_chunks::<N>().0;
-    let rgb: &mut [u32; (TILE * TILE) as usize] = (&mut gb.rgb[..(TILE * TILE) as usize])
+    // Taken out of the G-buffer (no allocation) while its entries are read.
+    let mut rgb = std::mem::take(&mut gb.rgb);
+    let tile: &mut [u32; (TILE * TILE) as usize] = (&mut rgb[..(TILE * TILE) as usize])
         .try_into()
         .expect("a tile");
-    for g in 0..px.len() {
-        let p = V3 {
-            x: W::from_array(px[g]),
-            y: W::from_array(py[g]),
-            z: W::from_array(pz[g]),
-        };
-        let n = V3 {
-            x: W::from_array(nx[g]),
-            y: W::from_array(ny[g]),
-            z: W::from_array(nz[g]),
-        };
-        let mats = &materials[g];
-        let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
-            material_splat::<W>(&ctx.materials[mats[0] as usize])
-        } else {
-            material_gather::<W, N>(ctx, mats)
-        };
-        let packed = if COLORED {
-            let c = V3 {
-                x: W::from_array(cr[g]),
-                y: W::from_array(cg[g]),
-                z: W::from_array(cb[g]),
-            };
-            light_packed::<W, N>(ctx, p, n, &m, c)
-        } else {
-            light_packed::<W, N>(ctx, p, n, &m, ())
-        };
-        for (&pixel, packed) in pixels[g].iter().zip(packed) {
+    for at in (0..count).step_by(N) {
+        let c = light_entries::<W, N, COLORED>(gb, at, ctx);
+        let packed = encode_lanes(&c, ctx.settings.encoding);
+        let pixels: &[u16; N] = gb.pixel[at..at + N].try_into().expect("N lanes");
+        for (&pixel, packed) in pixels.iter().zip(packed) {
             // A place in the tile, below TILE * TILE: the mask only tells the compiler so.
             debug_assert!(u32::from(pixel) < TILE * TILE);
-            rgb[pixel as usize & (TILE * TILE - 1) as usize] = packed;
+            tile[pixel as usize & (TILE * TILE - 1) as usize] = packed;
         }
+    }
+    gb.rgb = rgb;
+}
+
+/// The equation's unclamped totals at the G-buffer's entries `at..at + N` (their positions,
+/// normals, materials and, with `COLORED`, surface colours): pass 2's lanes, and the mixed
+/// pixels' of `resolve_lanes`.
+#[inline(always)]
+pub(super) fn light_entries<W: Wide<N>, const N: usize, const COLORED: bool>(
+    gb: &GBuffer,
+    at: usize,
+    ctx: &FrameContext,
+) -> V3<W> {
+    let lanes = |a: &[f32]| W::from_array(a[at..at + N].try_into().expect("N lanes"));
+    let p = V3 {
+        x: lanes(&gb.px),
+        y: lanes(&gb.py),
+        z: lanes(&gb.pz),
+    };
+    let n = V3 {
+        x: lanes(&gb.nx),
+        y: lanes(&gb.ny),
+        z: lanes(&gb.nz),
+    };
+    let mats: &[u32; N] = gb.material[at..at + N].try_into().expect("N lanes");
+    let m = if mats.iter().fold(true, |same, &m| same & (m == mats[0])) {
+        material_splat::<W>(&ctx.materials[mats[0] as usize])
+    } else {
+        material_gather::<W, N>(ctx, mats)
+    };
+    let (lights, model) = (&ctx.lights, &ctx.model);
+    if COLORED {
+        let c = V3 {
+            x: lanes(&gb.cr),
+            y: lanes(&gb.cg),
+            z: lanes(&gb.cb),
+        };
+        illuminate_lanes(p, n, &m, c, ctx.ambient, lights, model, |_, _, _| {}).total()
+    } else {
+        illuminate_lanes(p, n, &m, (), ctx.ambient, lights, model, |_, _, _| {}).total()
     }
 }
 
@@ -556,10 +552,4 @@ fn light_packed<W: Wide<N>, const N: usize>(
     let (lights, model) = (&ctx.lights, &ctx.model);
     let c = illuminate_lanes(p, n, m, color, ctx.ambient, lights, model, |_, _, _| {}).total();
     encode_lanes(&c, ctx.settings.encoding)
-}
-
-/// The first `len` entries of `a` (a multiple of `N`) as groups of `N`.
-#[inline(always)]
-fn groups<const N: usize>(a: &[f32], len: usize) -> &[[f32; N]] {
-    a[..len].as_chunks::<N>().0
 }

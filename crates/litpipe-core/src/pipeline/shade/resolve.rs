@@ -24,6 +24,7 @@
 //! extrapolated beyond it (a GPU shading at the centre would extrapolate, which is why GPUs
 //! offer centroid sampling); the nearest one keeps the point as close as possible to the centre.
 
+use super::gbuffer::GBuffer;
 use super::gouraud::TriColors;
 use super::phong::TriGeometry;
 use super::planes::{Corners, WeightPlanes};
@@ -31,7 +32,7 @@ use super::{ShadeInputs, geometry, material_of, shade_sample};
 use crate::lighting::{
     Sample, Terms, illuminate, illuminate_sample, illuminate_sample_tinted, illuminate_tinted,
 };
-use crate::pipeline::frame::{FrameTarget, Outputs, PixelOut};
+use crate::pipeline::frame::{FrameTarget, Outputs, PixelOut, SimdLevel};
 use crate::pipeline::output;
 use crate::pipeline::raster::{NO_TRIANGLE, Rect, TileBuffers};
 use crate::pipeline::raster_ms::{SampleBuffers, pattern};
@@ -62,11 +63,21 @@ pub(crate) fn resolve_tile(
     rect: Rect,
     sb: &SampleBuffers,
     buf: &TileBuffers,
+    gb: &mut GBuffer,
     target: &FrameTarget,
     outputs: Outputs,
 ) {
     let ctx = inputs.ctx;
     let settings = &ctx.settings;
+    if ctx.simd != SimdLevel::Scalar
+        && settings.shading == Shading::Phong
+        && outputs.wants_only_color()
+        && !ctx.terms
+    {
+        // The common case, many pixels at a time: the same bytes.
+        super::resolve_lanes::resolve_tile_lanes(inputs, rect, sb, gb, target);
+        return;
+    }
     let pattern = pattern(settings.samples);
     let planes = &sb.planes[..pattern.len()];
     let inv = 1.0 / pattern.len() as f32;
@@ -115,7 +126,13 @@ pub(crate) fn resolve_tile(
         let (mut clamped, mut last) = (Vec3::ZERO, Vec3::ZERO);
         for (k, &(id, mask)) in tris[..n].iter().enumerate() {
             let (chunk, tri) = inputs.lookup(id);
-            let moved = shading_point(tri, x, y, pattern, mask);
+            // Flat shading's colour and terms are the triangle's own: where it is shaded
+            // matters only for the position and normal.
+            let moved = if settings.shading == Shading::Flat && !want_geometry {
+                [0, 0]
+            } else {
+                shading_point(tri, x, y, pattern, mask)
+            };
             let linear = if ctx.terms {
                 let sample = sample_at(inputs, id, x, y, moved);
                 add_sample(&mut px.sample, &sample, mask.count_ones() as f32);
@@ -158,7 +175,7 @@ pub(crate) fn resolve_tile(
 
 /// `clamp(c, 0, 1)` per channel, as the output stage clamps.
 #[inline]
-fn unit3(c: Vec3) -> Vec3 {
+pub(super) fn unit3(c: Vec3) -> Vec3 {
     Vec3::new(output::unit(c.x), output::unit(c.y), output::unit(c.z))
 }
 
@@ -300,7 +317,7 @@ fn moved_geometry(g: &TriGeometry, x: i32, y: i32, moved: [i8; 2]) -> (Vec3, Vec
 
 /// A sample offset in pixels.
 #[inline]
-fn pixels(moved: [i8; 2]) -> (f32, f32) {
+pub(super) fn pixels(moved: [i8; 2]) -> (f32, f32) {
     (moved[0] as f32 / 16.0, moved[1] as f32 / 16.0)
 }
 
