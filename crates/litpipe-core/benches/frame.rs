@@ -1,5 +1,5 @@
-//! Frames of the benchmark spheres at 1920x1080: whole frames per shading mode, thread count
-//! and SIMD level, and each stage of the 1M-triangle frame on its own:
+//! Frames of the benchmark spheres at 1920x1080: whole frames per shading mode, thread count,
+//! SIMD level and sample count, and each stage of the 1M-triangle frame on its own:
 //! `cargo bench -p litpipe --bench frame`. Compare within one run; the machine is shared.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -34,6 +34,24 @@ fn modes_and_threads(c: &mut Criterion) {
                 BenchmarkId::new(format!("{shading:?}").to_lowercase(), format!("{threads}t")),
                 |b| b.iter(|| r.render(&scene).unwrap()),
             );
+        }
+    }
+    g.finish();
+}
+
+/// Multisampled frames (`RenderSettings::samples`) of the 1k and 1M spheres, Phong, 2 threads:
+/// each sample count beside the single-sample frame of the same scene.
+fn samples(c: &mut Criterion) {
+    let mut g = c.benchmark_group("phong_1080p_samples");
+    g.sample_size(10);
+    for (name, segments, rings) in [("sphere1k", 22, 23), ("sphere1m", 708, 706)] {
+        let mut scene = sphere_scene(segments, rings, Shading::Phong);
+        let r = Renderer::new(2).unwrap();
+        for samples in [1, 2, 4, 8, 16] {
+            scene.render.samples = samples;
+            g.bench_function(BenchmarkId::new(name, format!("{samples}x")), |b| {
+                b.iter(|| r.render(&scene).unwrap())
+            });
         }
     }
     g.finish();
@@ -74,5 +92,11 @@ fn stages(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, phong_by_simd_level, modes_and_threads, stages);
+criterion_group!(
+    benches,
+    phong_by_simd_level,
+    modes_and_threads,
+    samples,
+    stages
+);
 criterion_main!(benches);
