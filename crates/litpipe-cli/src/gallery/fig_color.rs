@@ -181,7 +181,10 @@ fn draw_probes(canvas: &mut Canvas, scene: &Scene, probes: &[Probe], ctx: &Ctx, 
 
 fn vectors(ctx: &Ctx) -> Result<Made, String> {
     let d = vector_data(ctx)?;
-    let mut front = Canvas::from_frame(&d.front);
+    let shown = ctx.render_shown(&d.scene)?;
+    // The probes are drawn at the single-sample render's pixels: the same image size.
+    debug_assert_eq!((shown.width, shown.height), (d.front.width, d.front.height));
+    let mut front = Canvas::from_frame(&shown);
     draw_probes(&mut front, &d.scene, &d.probes, ctx, false);
     let encoding = d.scene.render.encoding;
     let mut side = Canvas::new(d.side.width, d.side.height, [0, 0, 0]);
@@ -295,7 +298,10 @@ pub fn room_panels(ctx: &Ctx) -> Result<[(Scene, Frame); 3], String> {
 
 fn room(ctx: &Ctx) -> Result<Made, String> {
     let panels = room_panels(ctx)?;
-    let images: Vec<Canvas> = panels.iter().map(|(_, f)| Canvas::from_frame(f)).collect();
+    let images = panels
+        .iter()
+        .map(|(s, _)| ctx.render_shown(s).map(|f| Canvas::from_frame(&f)))
+        .collect::<Result<Vec<_>, _>>()?;
     let full = &panels[2].0;
     let mut params = vec![
         "left: ambient only (the lights removed; the monitor's emission stays)".to_string(),

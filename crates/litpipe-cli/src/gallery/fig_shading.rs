@@ -116,7 +116,7 @@ pub fn in_each_mode(ctx: &Ctx, scene: &Scene) -> Result<Vec<(Scene, Frame)>, Str
 }
 
 fn shading(ctx: &Ctx) -> Result<Made, String> {
-    let scene = ctx.scene_one_sample("24-shading.toml")?;
+    let scene = ctx.scene("24-shading.toml")?;
     let panels = in_each_mode(ctx, &scene)?;
     let images: Vec<Canvas> = panels.iter().map(|(_, f)| Canvas::from_frame(f)).collect();
     let mut params = vec![
@@ -256,7 +256,7 @@ fn mach(ctx: &Ctx) -> Result<Made, String> {
         .zip(&derivatives)
         .zip(["flat", "Gouraud", "Phong"])
     {
-        let mut image = Canvas::from_frame(&p.frame);
+        let mut image = Canvas::from_frame(&ctx.render_shown(&p.scene)?);
         overlay::row_ticks(&mut image, p.row, ctx.px(14.0), ctx.px(2.0), [255, 60, 60]);
         // The object's extent, and each mode's own range of slopes (they differ tenfold).
         let (x0, x1) = match (p.values.first(), p.values.last()) {

@@ -91,7 +91,8 @@ impl Ctx {
 
     /// [`Ctx::scene`] with one sample per pixel (unless the file asks for more): for the
     /// figures whose plots and checks read single pixels of one triangle each (profiles
-    /// across flat bands, the highlight's pixel, the terms' extremes).
+    /// across flat bands, the highlight's pixel, the terms' extremes). They show the same
+    /// scene anti-aliased ([`Ctx::render_shown`]).
     pub fn scene_one_sample(&self, name: &str) -> Result<Scene, String> {
         let mut scene = self.scene(name)?;
         if scene.render.samples == GALLERY_SAMPLES {
@@ -115,6 +116,15 @@ impl Ctx {
         self.renderer
             .render_with(scene, outputs)
             .map_err(|e| e.to_string())
+    }
+
+    /// The colour image of `scene` as a figure shows it: at [`GALLERY_SAMPLES`] per pixel
+    /// (or the scene's own count, if more), for the figures whose data come from a
+    /// single-sample render ([`Ctx::scene_one_sample`]).
+    pub fn render_shown(&self, scene: &Scene) -> Result<Frame, String> {
+        let mut shown = scene.clone();
+        shown.render.samples = shown.render.samples.max(GALLERY_SAMPLES);
+        self.render(&shown, Outputs::default())
     }
 
     /// Line widths and similar sizes, scaled with the image but never below 1 pixel.
