@@ -26,6 +26,7 @@ const DEFAULTS = {
   normals: 'file',
   shading: 'phong',
   interpolation: 'perspective',
+  samples: 4,
   specular: 'phong',
   view: 'color',
   ka: 0.15,
@@ -88,6 +89,7 @@ function paramString(s = state) {
     normals: s.normals,
     shading: s.shading,
     interpolation: s.interpolation,
+    samples: s.samples,
     specular: s.specular,
     view: s.view,
     ka: round(s.ka),
@@ -354,6 +356,7 @@ const selects = {
   normals: 'normals',
   shading: 'shading',
   interpolation: 'interpolation',
+  samples: 'samples',
   specular: 'specular',
   'view-mode': 'view',
 };

@@ -142,6 +142,8 @@ test('the page renders the default teapot like the native renderer', async () =>
   const params = await expectNative('default');
   assert.match(params, /object=teapot/);
   assert.match(params, /shading=phong/);
+  // Anti-aliased by default, as peers' screenshots are.
+  assert.match(params, /samples=4/);
 });
 
 test('sliders change the material and the attenuation', async () => {
@@ -157,7 +159,7 @@ test('sliders change the material and the attenuation', async () => {
   assert.match(params, /attenuation=1,0\.3,0\.12;/);
 });
 
-test('shading, interpolation and specular selectors', async () => {
+test('shading, interpolation, anti-aliasing and specular selectors', async () => {
   for (const [id, value] of [
     ['shading', 'gouraud'],
     ['shading', 'flat'],
@@ -165,6 +167,9 @@ test('shading, interpolation and specular selectors', async () => {
     ['shading', 'phong'],
     ['specular', 'blinn'],
     ['interpolation', 'perspective'],
+    ['samples', '1'],
+    ['samples', '16'],
+    ['samples', '4'],
   ]) {
     await page.selectOption(`#${id}`, value);
     const params = await expectNative(`${id}=${value}`);

@@ -90,6 +90,9 @@ pub struct Params {
     pub encoding: Encoding,
     /// `attenuate_specular`: `1` (default) or `0`, the lecture's literal form.
     pub attenuate_specular: bool,
+    /// `samples` per pixel: `1` (default), `2`, `4`, `8` or `16` (multisampled anti-aliasing,
+    /// as `render.samples`; the page asks for 4).
+    pub samples: u32,
     /// `ka`, 0..=10.
     pub ka: f32,
     /// `kd`, 0..=10.
@@ -142,6 +145,7 @@ impl Default for Params {
             viewer: Viewer::Local,
             encoding: Encoding::Linear,
             attenuate_specular: true,
+            samples: 1,
             ka: 0.15,
             kd: 0.7,
             ks: 0.5,
@@ -291,6 +295,13 @@ impl Params {
                 )?
             }
             "attenuate_specular" => self.attenuate_specular = flag(key, value)?,
+            "samples" => {
+                self.samples = keyword(
+                    key,
+                    value,
+                    &[("1", 1), ("2", 2), ("4", 4), ("8", 8), ("16", 16)],
+                )?
+            }
             "ka" => self.ka = number(key, value, 0.0, 10.0)?,
             "kd" => self.kd = number(key, value, 0.0, 10.0)?,
             "ks" => self.ks = number(key, value, 0.0, 10.0)?,
@@ -470,7 +481,7 @@ impl Session {
                 viewer: p.viewer,
                 encoding: p.encoding,
                 attenuate_specular: p.attenuate_specular,
-                samples: 1,
+                samples: p.samples,
                 alpha: false,
             },
             camera: p.camera(),

@@ -43,10 +43,52 @@ fn parameters_parse_and_reject_bad_values() {
         ("colour=1,1,1", "unknown parameter \"colour\""),
         ("width", "is not key=value"),
         ("pitch=95", "pitch must be from -89 to 89"),
+        ("samples=3", "samples must be one of 1, 2, 4, 8, 16"),
     ] {
         let err = Params::default().apply(bad).unwrap_err();
         assert!(err.contains(message), "{bad}: {err}");
     }
+}
+
+#[test]
+fn samples_anti_alias_the_silhouette_only() {
+    // With 4 samples a pixel the object's interior is the single-sample image exactly (a
+    // pixel one triangle covers whole is shaded once, at its centre); the pixels that change
+    // lie on edges, where the colour is between the surface's and the background's. The
+    // plane's two triangles face the camera, so its only edges are the silhouette and the
+    // diagonal between them.
+    let params = "object=plane;yaw=10;pitch=30";
+    let one = render(params);
+    let four = render(&format!("{params};samples=4"));
+    let (bg, changed) = ([one[0], one[1], one[2]], one.chunks(4).zip(four.chunks(4)));
+    let mut edge = 0;
+    for (i, (a, b)) in changed.enumerate() {
+        if a != b {
+            edge += 1;
+            // An edge pixel next to a pixel of another kind (background or surface).
+            let (x, y) = (i % 64, i / 64);
+            let near_bg = [(0i32, 1i32), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, -1)]
+                .iter()
+                .any(|&(dx, dy)| {
+                    let (u, v) = (x as i32 + dx, y as i32 + dy);
+                    (0..64).contains(&u)
+                        && (0..64).contains(&v)
+                        && one[4 * (v as usize * 64 + u as usize)..][..3] == bg
+                });
+            // Inside, only the diagonal's pixels are mixed: two triangles of one flat surface
+            // shaded almost alike, so their average is within a level of either.
+            let close = a[..3].iter().zip(&b[..3]).all(|(p, q)| p.abs_diff(*q) <= 1);
+            assert!(
+                near_bg || close,
+                "pixel ({x}, {y}) changed inside the plane: {a:?} -> {b:?}"
+            );
+        }
+    }
+    assert!(edge > 20, "{edge} edge pixels anti-aliased");
+    assert!(
+        covered(&four) >= covered(&one),
+        "samples only add partial coverage"
+    );
 }
 
 #[test]
