@@ -11,6 +11,8 @@
 
 mod convert;
 mod errors;
+#[macro_use]
+mod fields;
 mod file_materials;
 mod mesh;
 mod output;

@@ -136,87 +136,6 @@ impl PyCamera {
         Ok(c)
     }
 
-    /// The eye position, world space.
-    #[getter]
-    fn get_eye(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.eye)
-    }
-    #[setter]
-    fn set_eye(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.eye = convert::vec3("camera.eye", v)?;
-        Ok(())
-    }
-    /// The point looked at, world space.
-    #[getter]
-    fn get_target(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.target)
-    }
-    #[setter]
-    fn set_target(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.target = convert::vec3("camera.target", v)?;
-        Ok(())
-    }
-    /// The up direction, world space.
-    #[getter]
-    fn get_up(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.up)
-    }
-    #[setter]
-    fn set_up(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.up = convert::vec3("camera.up", v)?;
-        Ok(())
-    }
-    /// ``"perspective"`` or ``"orthographic"``.
-    #[getter]
-    fn get_projection(&self) -> &'static str {
-        convert::name_of(self.projection, convert::PROJECTION)
-    }
-    #[setter]
-    fn set_projection(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.projection = convert::parse_name("camera.projection", v, convert::PROJECTION)?;
-        Ok(())
-    }
-    /// Vertical field of view in degrees (perspective).
-    #[getter]
-    fn get_fov_y(&self) -> f32 {
-        self.fov_y
-    }
-    #[setter]
-    fn set_fov_y(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.fov_y = convert::float("camera.fov_y", v)?;
-        Ok(())
-    }
-    /// Height of the view in world units (orthographic).
-    #[getter]
-    fn get_height(&self) -> f32 {
-        self.height
-    }
-    #[setter]
-    fn set_height(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.height = convert::float("camera.height", v)?;
-        Ok(())
-    }
-    /// Distance to the near plane, > 0.
-    #[getter]
-    fn get_near(&self) -> f32 {
-        self.near
-    }
-    #[setter]
-    fn set_near(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.near = convert::float("camera.near", v)?;
-        Ok(())
-    }
-    /// Distance to the far plane, > near.
-    #[getter]
-    fn get_far(&self) -> f32 {
-        self.far
-    }
-    #[setter]
-    fn set_far(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.far = convert::float("camera.far", v)?;
-        Ok(())
-    }
-
     /// A copy of this camera.
     fn copy(&self) -> Self {
         self.clone()
@@ -245,6 +164,25 @@ impl PyCamera {
         )
     }
 }
+
+py_fields! { PyCamera {
+    /// The eye position, world space.
+    get_eye, set_eye: Vector(eye) "camera.eye";
+    /// The point looked at, world space.
+    get_target, set_target: Vector(target) "camera.target";
+    /// The up direction, world space.
+    get_up, set_up: Vector(up) "camera.up";
+    /// ``"perspective"`` or ``"orthographic"``.
+    get_projection, set_projection: Name(projection) "camera.projection";
+    /// Vertical field of view in degrees (perspective).
+    get_fov_y, set_fov_y: Float(fov_y) "camera.fov_y";
+    /// Height of the view in world units (orthographic).
+    get_height, set_height: Float(height) "camera.height";
+    /// Distance to the near plane, > 0.
+    get_near, set_near: Float(near) "camera.near";
+    /// Distance to the far plane, > near.
+    get_far, set_far: Float(far) "camera.far";
+} }
 
 // ---------------------------------------------------------------------------------------------
 // Light
@@ -589,28 +527,6 @@ impl PyLight {
         Ok(())
     }
 
-    /// Id, the diffuse intensity (linear RGB).
-    #[getter]
-    fn get_diffuse(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.diffuse)
-    }
-    #[setter]
-    fn set_diffuse(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.diffuse = convert::vec3("light.diffuse", v)?;
-        Ok(())
-    }
-
-    /// Is, the specular intensity (linear RGB).
-    #[getter]
-    fn get_specular(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.specular)
-    }
-    #[setter]
-    fn set_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.specular = convert::vec3("light.specular", v)?;
-        Ok(())
-    }
-
     /// A copy of this light.
     fn copy(&self) -> Self {
         self.clone()
@@ -655,6 +571,13 @@ impl PyLight {
         )
     }
 }
+
+py_fields! { PyLight {
+    /// Id, the diffuse intensity (linear RGB).
+    get_diffuse, set_diffuse: Vector(inner.diffuse) "light.diffuse";
+    /// Is, the specular intensity (linear RGB).
+    get_specular, set_specular: Vector(inner.specular) "light.specular";
+} }
 
 // ---------------------------------------------------------------------------------------------
 // Material
@@ -754,86 +677,6 @@ impl PyMaterial {
         self.inner.diffuse_color = c;
         Ok(())
     }
-    /// Oa, the ambient colour.
-    #[getter]
-    fn get_ambient_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.ambient_color)
-    }
-    #[setter]
-    fn set_ambient_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ambient_color = convert::vec3("material.ambient_color", v)?;
-        Ok(())
-    }
-    /// Od, the diffuse colour.
-    #[getter]
-    fn get_diffuse_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.diffuse_color)
-    }
-    #[setter]
-    fn set_diffuse_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.diffuse_color = convert::vec3("material.diffuse_color", v)?;
-        Ok(())
-    }
-    /// Os, the specular colour.
-    #[getter]
-    fn get_specular_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.specular_color)
-    }
-    #[setter]
-    fn set_specular_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.specular_color = convert::vec3("material.specular_color", v)?;
-        Ok(())
-    }
-    /// E, the emission.
-    #[getter]
-    fn get_emission(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.emission)
-    }
-    #[setter]
-    fn set_emission(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.emission = convert::vec3("material.emission", v)?;
-        Ok(())
-    }
-    /// The coefficient of ambient reflection.
-    #[getter]
-    fn get_ka(&self) -> f32 {
-        self.inner.ka
-    }
-    #[setter]
-    fn set_ka(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ka = convert::float("material.ka", v)?;
-        Ok(())
-    }
-    /// The coefficient of diffuse reflection.
-    #[getter]
-    fn get_kd(&self) -> f32 {
-        self.inner.kd
-    }
-    #[setter]
-    fn set_kd(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.kd = convert::float("material.kd", v)?;
-        Ok(())
-    }
-    /// The coefficient of specular reflection.
-    #[getter]
-    fn get_ks(&self) -> f32 {
-        self.inner.ks
-    }
-    #[setter]
-    fn set_ks(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ks = convert::float("material.ks", v)?;
-        Ok(())
-    }
-    /// The specular exponent n.
-    #[getter]
-    fn get_shininess(&self) -> f32 {
-        self.inner.shininess
-    }
-    #[setter]
-    fn set_shininess(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.shininess = convert::float("material.shininess", v)?;
-        Ok(())
-    }
     /// The table name ``Scene.to_toml`` writes, or None for a generated one.
     #[getter]
     fn get_name(&self) -> Option<String> {
@@ -876,6 +719,25 @@ impl PyMaterial {
         )
     }
 }
+
+py_fields! { PyMaterial {
+    /// Oa, the ambient colour.
+    get_ambient_color, set_ambient_color: Vector(inner.ambient_color) "material.ambient_color";
+    /// Od, the diffuse colour.
+    get_diffuse_color, set_diffuse_color: Vector(inner.diffuse_color) "material.diffuse_color";
+    /// Os, the specular colour.
+    get_specular_color, set_specular_color: Vector(inner.specular_color) "material.specular_color";
+    /// E, the emission.
+    get_emission, set_emission: Vector(inner.emission) "material.emission";
+    /// The coefficient of ambient reflection.
+    get_ka, set_ka: Float(inner.ka) "material.ka";
+    /// The coefficient of diffuse reflection.
+    get_kd, set_kd: Float(inner.kd) "material.kd";
+    /// The coefficient of specular reflection.
+    get_ks, set_ks: Float(inner.ks) "material.ks";
+    /// The specular exponent n.
+    get_shininess, set_shininess: Float(inner.shininess) "material.shininess";
+} }
 
 // ---------------------------------------------------------------------------------------------
 // Object
@@ -1084,36 +946,6 @@ impl PyObject3d {
         };
         Ok(())
     }
-    /// Translation, applied last.
-    #[getter]
-    fn get_translate(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.translate)
-    }
-    #[setter]
-    fn set_translate(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.translate = convert::vec3("object.translate", v)?;
-        Ok(())
-    }
-    /// Rotation in degrees about x, then y, then z, applied after the scale.
-    #[getter]
-    fn get_rotate(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.rotate)
-    }
-    #[setter]
-    fn set_rotate(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.rotate = convert::vec3("object.rotate", v)?;
-        Ok(())
-    }
-    /// Per-axis scale, applied first (set one number or three).
-    #[getter]
-    fn get_scale(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.scale)
-    }
-    #[setter]
-    fn set_scale(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.scale = convert::scale("object.scale", v)?;
-        Ok(())
-    }
     /// How vertex normals are chosen, or None for the default.
     #[getter]
     fn get_normals(&self) -> Option<&'static str> {
@@ -1146,6 +978,15 @@ impl PyObject3d {
         ))
     }
 }
+
+py_fields! { PyObject3d {
+    /// Translation, applied last.
+    get_translate, set_translate: Vector(transform.translate) "object.translate";
+    /// Rotation in degrees about x, then y, then z, applied after the scale.
+    get_rotate, set_rotate: Vector(transform.rotate) "object.rotate";
+    /// Per-axis scale, applied first (set one number or three).
+    get_scale, set_scale: Scale(transform.scale) "object.scale";
+} }
 
 // ---------------------------------------------------------------------------------------------
 // Scene
@@ -1824,125 +1665,6 @@ impl PyScene {
         self.copy(py)
     }
 
-    /// Image width in pixels, 1..=16384.
-    #[getter]
-    fn get_width(&self) -> u32 {
-        self.render.width
-    }
-    #[setter]
-    fn set_width(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "width", v)
-    }
-    /// Image height in pixels, 1..=16384.
-    #[getter]
-    fn get_height(&self) -> u32 {
-        self.render.height
-    }
-    #[setter]
-    fn set_height(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "height", v)
-    }
-    /// ``"flat"``, ``"gouraud"`` or ``"phong"``.
-    #[getter]
-    fn get_shading(&self) -> &'static str {
-        convert::name_of(self.render.shading, convert::SHADING)
-    }
-    #[setter]
-    fn set_shading(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "shading", v)
-    }
-    /// Linear RGB of pixels no triangle covers.
-    #[getter]
-    fn get_background(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.render.background)
-    }
-    #[setter]
-    fn set_background(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "background", v)
-    }
-    /// ``"back"``, ``"front"`` or ``"none"``.
-    #[getter]
-    fn get_cull(&self) -> &'static str {
-        convert::name_of(self.render.cull, convert::CULL)
-    }
-    #[setter]
-    fn set_cull(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "cull", v)
-    }
-    /// Whether back-facing fragments are lit with -N.
-    #[getter]
-    fn get_two_sided(&self) -> bool {
-        self.render.two_sided
-    }
-    #[setter]
-    fn set_two_sided(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "two_sided", v)
-    }
-    /// ``"perspective"`` (correct) or ``"screen"`` (the lecture's artifact).
-    #[getter]
-    fn get_interpolation(&self) -> &'static str {
-        convert::name_of(self.render.interpolation, convert::INTERPOLATION)
-    }
-    #[setter]
-    fn set_interpolation(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "interpolation", v)
-    }
-    /// ``"phong"`` ((R.V)^n) or ``"blinn"`` ((N.H)^n).
-    #[getter]
-    fn get_specular(&self) -> &'static str {
-        convert::name_of(self.render.specular, convert::SPECULAR)
-    }
-    #[setter]
-    fn set_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "specular", v)
-    }
-    /// ``"local"`` or ``"infinite"``.
-    #[getter]
-    fn get_viewer(&self) -> &'static str {
-        convert::name_of(self.render.viewer, convert::VIEWER)
-    }
-    #[setter]
-    fn set_viewer(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "viewer", v)
-    }
-    /// ``"linear"`` or ``"srgb"``.
-    #[getter]
-    fn get_encoding(&self) -> &'static str {
-        convert::name_of(self.render.encoding, convert::ENCODING)
-    }
-    #[setter]
-    fn set_encoding(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "encoding", v)
-    }
-    /// Whether f_att scales the specular term too (True) or only the diffuse (the lecture).
-    #[getter]
-    fn get_attenuate_specular(&self) -> bool {
-        self.render.attenuate_specular
-    }
-    #[setter]
-    fn set_attenuate_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "attenuate_specular", v)
-    }
-    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; the pixel is the mean of its
-    /// samples in linear light).
-    #[getter]
-    fn get_samples(&self) -> u32 {
-        self.render.samples
-    }
-    #[setter]
-    fn set_samples(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "samples", v)
-    }
-    /// Whether the image has an alpha channel: the fraction of the pixel's samples that a
-    /// triangle covers (straight alpha: the colour is not premultiplied).
-    #[getter]
-    fn get_alpha(&self) -> bool {
-        self.render.alpha
-    }
-    #[setter]
-    fn set_alpha(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "alpha", v)
-    }
     /// The camera (shared: editing it changes the scene).
     #[getter]
     fn get_camera(&self, py: Python<'_>) -> Py<PyCamera> {
@@ -1960,16 +1682,6 @@ impl PyScene {
             })?
             .clone()
             .unbind();
-        Ok(())
-    }
-    /// Ia, the one ambient light (linear RGB): the ``[ambient]`` table's ``intensity``.
-    #[getter]
-    fn get_ambient(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.ambient)
-    }
-    #[setter]
-    fn set_ambient(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.ambient = convert::vec3("ambient.intensity", v)?;
         Ok(())
     }
     /// The lights, a Python list of ``Light`` (append to it freely).
@@ -2034,3 +1746,39 @@ pub fn render_core(
         Err(payload) => Err(errors::panic(payload)),
     }
 }
+
+py_fields! { PyScene {
+    /// Ia, the one ambient light (linear RGB): the ``[ambient]`` table's ``intensity``.
+    get_ambient, set_ambient: Vector(ambient) "ambient.intensity";
+} }
+
+py_fields! { PyScene, settings in render {
+    /// Image width in pixels, 1..=16384.
+    get_width, set_width: Count(render.width) "width";
+    /// Image height in pixels, 1..=16384.
+    get_height, set_height: Count(render.height) "height";
+    /// ``"flat"``, ``"gouraud"`` or ``"phong"``.
+    get_shading, set_shading: Name(render.shading) "shading";
+    /// Linear RGB of pixels no triangle covers.
+    get_background, set_background: Vector(render.background) "background";
+    /// ``"back"``, ``"front"`` or ``"none"``.
+    get_cull, set_cull: Name(render.cull) "cull";
+    /// Whether back-facing fragments are lit with -N.
+    get_two_sided, set_two_sided: Flag(render.two_sided) "two_sided";
+    /// ``"perspective"`` (correct) or ``"screen"`` (the lecture's artifact).
+    get_interpolation, set_interpolation: Name(render.interpolation) "interpolation";
+    /// ``"phong"`` ((R.V)^n) or ``"blinn"`` ((N.H)^n).
+    get_specular, set_specular: Name(render.specular) "specular";
+    /// ``"local"`` or ``"infinite"``.
+    get_viewer, set_viewer: Name(render.viewer) "viewer";
+    /// ``"linear"`` or ``"srgb"``.
+    get_encoding, set_encoding: Name(render.encoding) "encoding";
+    /// Whether f_att scales the specular term too (True) or only the diffuse (the lecture).
+    get_attenuate_specular, set_attenuate_specular: Flag(render.attenuate_specular) "attenuate_specular";
+    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; the pixel is the mean of its
+    /// samples in linear light).
+    get_samples, set_samples: Count(render.samples) "samples";
+    /// Whether the image has an alpha channel: the fraction of the pixel's samples that a
+    /// triangle covers (straight alpha: the colour is not premultiplied).
+    get_alpha, set_alpha: Flag(render.alpha) "alpha";
+} }
