@@ -9,12 +9,18 @@
 //! The `litpipe` Python package (`python/litpipe`) re-exports these classes and adds the
 //! `Image` and `Frame` result types and the one-call `litpipe.render`.
 
-mod convert;
-mod errors;
+// First: the modules after it use its macro.
 #[macro_use]
 mod fields;
+
+mod camera;
+mod convert;
+mod errors;
 mod file_materials;
+mod light;
+mod material;
 mod mesh;
+mod object;
 mod output;
 mod scene;
 mod toml_out;
