@@ -9,8 +9,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 mod aov;
+mod batch;
 mod gallery;
 mod mesh_cmd;
+mod turntable;
 
 #[derive(Parser)]
 #[command(
@@ -73,6 +75,11 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
+    /// Render many meshes from many views (a dataset): PNGs, depth and normals as EXR,
+    /// transforms.json per input and OUT/results.jsonl; reruns skip complete inputs.
+    Batch(batch::BatchArgs),
+    /// Render one mesh turning about +y as an animated GIF or PNG.
+    Turntable(turntable::TurntableArgs),
     /// Check or repair a mesh's topology (T-junctions, duplicates, winding).
     Mesh {
         #[command(subcommand)]
@@ -471,6 +478,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
+        Command::Batch(args) => batch::run(args),
+        Command::Turntable(args) => turntable::run(args),
         Command::Mesh { command } => {
             let json = match command {
                 MeshCommand::Info { file } => mesh_cmd::info(&file),

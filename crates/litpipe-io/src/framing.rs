@@ -70,9 +70,19 @@ pub fn frame_mesh(mesh: Arc<Mesh>, render: RenderSettings) -> Scene {
     frame_objects(objects, render, View::default())
 }
 
-/// A scene that frames `objects` (drawn where their transforms put them) from `view`, with a
-/// key light and a fill light that keep their place relative to the view.
-pub fn frame_objects(objects: Vec<Object>, render: RenderSettings, view: View) -> Scene {
+/// The bounding sphere the framing fits into the view: the centre of the bounding box and the
+/// largest distance of a point from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// The centre of the axis-aligned bounding box, world space.
+    pub centre: Vec3,
+    /// The largest distance of a vertex from `centre` (at least 1e-6).
+    pub radius: f32,
+}
+
+/// The bounding sphere of `objects` where their transforms put them (a unit box's for no
+/// points).
+pub fn bounds(objects: &[Object]) -> Bounds {
     let points = || {
         objects.iter().flat_map(|o| {
             let m = o.transform.world_from_model();
@@ -92,24 +102,48 @@ pub fn frame_objects(objects: Vec<Object>, render: RenderSettings, view: View) -
         .map(|p| p.distance(centre))
         .fold(0.0f32, f32::max)
         .max(1e-6);
-    let fov_y: f32 = 35.0;
+    Bounds { centre, radius }
+}
+
+/// The framing's vertical field of view, degrees.
+pub const FOV_Y_DEGREES: f32 = 35.0;
+
+/// The near and far planes of a camera at `distance` from the centre of `bounds`: the sphere
+/// with half a radius to spare on either side.
+pub fn near_far(bounds: Bounds, distance: f32) -> (f32, f32) {
+    (
+        (distance - bounds.radius * 1.5).max(distance * 1e-3),
+        distance + bounds.radius * 1.5,
+    )
+}
+
+/// The framing's camera for `bounds` seen from `view` in an image of `render`'s size: the
+/// sphere fits the narrower field of view with 8% to spare. Also the view's direction (from
+/// the target towards the eye) and up vector, which place the lights.
+pub fn camera(bounds: Bounds, render: &RenderSettings, view: View) -> (Camera, Vec3, Vec3) {
+    let fov_y = FOV_Y_DEGREES;
     let aspect = render.width as f32 / render.height as f32;
     // The sphere must fit the narrower of the two fields of view.
     let half = (fov_y.to_radians() * 0.5).tan();
     let half_min = half.min(half * aspect).atan();
-    let distance = 1.08 * radius / half_min.sin();
+    let distance = 1.08 * bounds.radius / half_min.sin();
     let (direction, up) = view.direction_and_up();
-    let eye = centre + distance * direction;
+    let (near, far) = near_far(bounds, distance);
     let camera = Camera {
-        eye,
-        target: centre,
+        eye: bounds.centre + distance * direction,
+        target: bounds.centre,
         up,
         projection: Projection::Perspective { fov_y },
-        near: (distance - radius * 1.5).max(distance * 1e-3),
-        far: distance + radius * 1.5,
+        near,
+        far,
     };
-    // The key light comes from above the camera and a little to its left; the fill from the
-    // right. Both are fixed relative to the view direction, so every mesh is lit the same way.
+    (camera, direction, up)
+}
+
+/// The framing's two lights for a view `direction` (from the target towards the eye, unit)
+/// and `up`: the key light comes from above the camera and a little to its left; the fill
+/// from the right. Both are fixed relative to the view, so every mesh is lit the same way.
+pub fn lights(direction: Vec3, up: Vec3) -> Vec<Light> {
     let right = direction.cross(up).normalize();
     let towards_key = (direction + 0.9 * up - 0.4 * right).normalize();
     let towards_fill = (0.3 * direction + right - 0.1 * up).normalize();
@@ -127,11 +161,21 @@ pub fn frame_objects(objects: Vec<Object>, render: RenderSettings, view: View) -
         diffuse: Vec3::new(0.25, 0.27, 0.32),
         specular: Vec3::ZERO,
     };
+    vec![key, fill]
+}
+
+/// The framing's ambient intensity.
+pub const AMBIENT: Vec3 = Vec3::splat(0.35);
+
+/// A scene that frames `objects` (drawn where their transforms put them) from `view`, with a
+/// key light and a fill light that keep their place relative to the view.
+pub fn frame_objects(objects: Vec<Object>, render: RenderSettings, view: View) -> Scene {
+    let (camera, direction, up) = camera(bounds(&objects), &render, view);
     Scene {
         render,
         camera,
-        ambient: Vec3::splat(0.35),
-        lights: vec![key, fill],
+        ambient: AMBIENT,
+        lights: lights(direction, up),
         objects,
     }
 }
