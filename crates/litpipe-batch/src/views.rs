@@ -8,6 +8,9 @@ use litpipe_io::framing::{self, Bounds, View};
 use serde_json::Value;
 use std::path::Path;
 
+/// A camera to world matrix, rows first.
+pub type Matrix = [[f32; 4]; 4];
+
 /// Which views to render of every input.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Views {
@@ -25,8 +28,9 @@ pub enum Views {
     },
     /// Fixed cameras, from a file in the layout of `transforms.json`.
     Cameras {
-        /// Camera to world matrices, rows first.
-        frames: Vec<[[f32; 4]; 4]>,
+        /// Camera to world matrices, rows first, and the near and far planes where the file
+        /// gave them (as `transforms.json` does).
+        frames: Vec<(Matrix, Option<(f32, f32)>)>,
         /// The vertical field of view in degrees, if the file gave one.
         fov_y: Option<f32>,
     },
@@ -119,14 +123,13 @@ impl Views {
             Views::Sphere { n } => (0..*n).map(|k| from_view(fibonacci(k, *n))).collect(),
             Views::Cameras { frames, .. } => frames
                 .iter()
-                .map(|m| {
+                .map(|(m, planes)| {
                     let eye = Vec3::new(m[0][3], m[1][3], m[2][3]);
-                    let (near, far) = framing::near_far(bounds, eye.distance(bounds.centre));
-                    ViewCamera {
-                        c2w: *m,
-                        near: near.max(bounds.radius * 1e-4),
-                        far,
-                    }
+                    let (near, far) = planes.unwrap_or_else(|| {
+                        let (near, far) = framing::near_far(bounds, eye.distance(bounds.centre));
+                        (near.max(bounds.radius * 1e-4), far)
+                    });
+                    ViewCamera { c2w: *m, near, far }
                 })
                 .collect(),
         }
@@ -196,7 +199,8 @@ pub fn focal_length(fov_y: f32, height: u32) -> f64 {
     0.5 * height as f64 / (0.5 * (fov_y as f64).to_radians()).tan()
 }
 
-/// Reads a cameras file: `frames[].transform_matrix` (4x4, camera to world, OpenGL axes), and
+/// Reads a cameras file: `frames[].transform_matrix` (4x4, camera to world, OpenGL axes) with
+/// optional `near` and `far` (otherwise the framing's planes for the camera's distance), and
 /// a field of view from `fl_y` with `h`, or `camera_angle_y`, or `camera_angle_x` with `w` and
 /// `h` (radians); without one, the framing's 35 degrees.
 fn read_cameras(path: &Path) -> Result<Views, String> {
@@ -246,7 +250,17 @@ fn read_cameras(path: &Path) -> Result<Views, String> {
                 "{at}: frames[{i}].transform_matrix: its Y and Z columns must be non-zero and not parallel"
             ));
         }
-        matrices.push(m);
+        let plane = |k: &str| f.get(k).and_then(Value::as_f64).map(|v| v as f32);
+        let planes = match (plane("near"), plane("far")) {
+            (Some(n), Some(f)) if n > 0.0 && f > n && f.is_finite() => Some((n, f)),
+            (None, None) => None,
+            _ => {
+                return Err(format!(
+                    "{at}: frames[{i}]: \"near\" and \"far\" must be given together, 0 < near < far"
+                ));
+            }
+        };
+        matrices.push((m, planes));
     }
     let number = |k: &str| json.get(k).and_then(Value::as_f64);
     let fov_y = if let (Some(fl), Some(h)) = (number("fl_y"), number("h")) {
