@@ -3,8 +3,9 @@
 #
 # Needs only the Rust toolchain and Python >= 3.9 (python3, or $PYTHON): it creates a venv at
 # <target>/py-venv, where <target> is $CARGO_TARGET_DIR if set and the workspace's target/
-# otherwise; pip installs maturin, numpy, pytest, trimesh, meshio and pillow (matplotlib if it
-# can); builds the CLI (its renders are the reference the tests compare against); installs the
+# otherwise; pip installs maturin, numpy, pytest, trimesh, meshio, pillow and ray[data] (the
+# batch tests run the Ray backend on a local Ray instance; Ray has wheels for Python >= 3.10),
+# matplotlib if it can; builds the CLI (its renders are the reference the tests compare against); installs the
 # package with `pip install ./crates/litpipe-py`; and runs pytest. Exits non-zero on failure.
 #
 # No test may skip: LITPIPE_NO_SKIP=1 makes crates/litpipe-py/tests/conftest.py report a skip
@@ -41,7 +42,7 @@ fi
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 # What the tests import, pinned loosely (a new major version is a deliberate upgrade).
 "$PY" -m pip install --quiet "maturin>=1.9.4,<2" "numpy>=1.23" "pytest>=7" \
-    "trimesh>=4,<6" "meshio>=5.3,<6" "pillow>=9"
+    "trimesh>=4,<6" "meshio>=5.3,<6" "pillow>=9" "ray[data]>=2.40,<3"
 export LITPIPE_NO_SKIP=1
 export LITPIPE_ALLOW_SKIP=""
 if ! "$PY" -m pip install --quiet "matplotlib>=3.5,<4"; then

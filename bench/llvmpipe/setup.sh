@@ -2,7 +2,8 @@
 # Installs what bench/llvmpipe/compare.py needs on a fresh Debian (bookworm) machine, as root:
 # Mesa's EGL and its llvmpipe driver (software OpenGL, no GPU, no display), Python's venv and
 # Node's npm (for the Stanford bunny package), and a Python venv at target/bench-venv with
-# moderngl, numpy, pillow, trimesh and matplotlib (the chart). Safe to run again: it installs only what is missing.
+# moderngl, numpy, pillow, trimesh and matplotlib (the chart), and pyrender and ray[data] for
+# bench/batch/run.sh. Safe to run again: it installs only what is missing.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -40,9 +41,9 @@ fi
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-if ! "$venv/bin/python" -c "import moderngl, numpy, PIL, trimesh, matplotlib" 2>/dev/null; then
+if ! "$venv/bin/python" -c "import moderngl, numpy, PIL, trimesh, matplotlib, pyrender, ray.data" 2>/dev/null; then
     "$venv/bin/python" -m pip install --quiet --upgrade pip
-    "$venv/bin/python" -m pip install --quiet moderngl numpy pillow trimesh matplotlib
+    "$venv/bin/python" -m pip install --quiet moderngl numpy pillow trimesh matplotlib pyrender "ray[data]>=2.40,<3" "maturin>=1.9.4,<2"
 fi
 
 # The Stanford bunny (npm package `bunny`: 3,674 triangles, positions and cells as JSON-like JS).

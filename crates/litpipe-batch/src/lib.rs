@@ -23,7 +23,7 @@ mod run;
 pub mod views;
 
 pub use inputs::{Input, expand};
-pub use run::run;
+pub use run::{Renderers, run, run_with};
 pub use views::Views;
 
 use serde::Serialize;

@@ -252,16 +252,46 @@ fn loader(s: &Shared, next: &AtomicUsize, todo: &[usize], tx: SyncSender<Loaded>
     }
 }
 
-fn worker(s: &Shared, rx: &Mutex<Receiver<Loaded>>, tx: SyncSender<EncodeJob>) {
-    let renderer = match Renderer::new(1) {
-        Ok(r) => r,
-        Err(e) => {
-            s.stop.store(true, Ordering::Relaxed);
-            eprintln!("litpipe: error: {e}");
-            return;
-        }
-    };
-    let mut frame = Frame::default();
+/// One renderer (one thread) and its frame per worker, kept from batch to batch by whoever
+/// renders many (the Ray backend's actors): their memory is reused, not made anew.
+pub struct Renderers(Vec<Mutex<(Renderer, Frame)>>);
+
+impl Renderers {
+    /// `workers` renderers (0: one per core).
+    pub fn new(workers: usize) -> Result<Renderers, String> {
+        let n = match workers {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
+        };
+        (0..n)
+            .map(|_| {
+                Renderer::new(1)
+                    .map(|r| Mutex::new((r, Frame::default())))
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(Renderers)
+    }
+
+    /// The number of workers.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are none (never: `new` makes at least one).
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+fn worker(
+    s: &Shared,
+    rx: &Mutex<Receiver<Loaded>>,
+    tx: SyncSender<EncodeJob>,
+    slot: &Mutex<(Renderer, Frame)>,
+) {
+    let mut guard = slot.lock().unwrap_or_else(|e| e.into_inner());
+    let (renderer, frame) = &mut *guard;
     let outputs = Outputs {
         depth: s.opts.depth,
         normal: s.opts.normal,
@@ -324,7 +354,7 @@ fn worker(s: &Shared, rx: &Mutex<Receiver<Loaded>>, tx: SyncSender<EncodeJob>) {
             }
             (scene.camera, scene.lights) = views::camera_and_lights(&flight.cameras[k], fov_y);
             let t = Instant::now();
-            let rendered = renderer.render_into(&scene, outputs, &mut frame);
+            let rendered = renderer.render_into(&scene, outputs, frame);
             s.clocks.add(1, t);
             if let Err(e) = rendered {
                 flight.fail(format!("{}: {e}", s.inputs[job.index].path.display()));
@@ -418,6 +448,19 @@ pub fn run(
     stop: &AtomicBool,
     events: &mut dyn FnMut(Event),
 ) -> Result<Report, String> {
+    let renderers = Renderers::new(opts.workers)?;
+    run_with(&renderers, inputs, out, opts, stop, events)
+}
+
+/// [`run`] with `renderers` (one worker each) instead of `opts.workers` new ones.
+pub fn run_with(
+    renderers: &Renderers,
+    inputs: &[Input],
+    out: &Path,
+    opts: &Options,
+    stop: &AtomicBool,
+    events: &mut dyn FnMut(Event),
+) -> Result<Report, String> {
     let start = Instant::now();
     let render = &opts.render;
     let pixels = render.width as u64 * render.height as u64;
@@ -439,10 +482,7 @@ pub fn run(
     } else {
         None
     };
-    let workers = match opts.workers {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
+    let workers = renderers.len();
     let (rows_tx, rows_rx) = channel::<Msg>();
     let shared = Shared {
         inputs,
@@ -504,12 +544,12 @@ pub fn run(
             });
         }
         drop(load_tx);
-        for _ in 0..workers {
+        for slot in &renderers.0 {
             let tx = enc_tx.clone();
             let rx = &load_rx;
             scope.spawn(move || {
                 let _alive = Alive(alive);
-                worker(s, rx, tx)
+                worker(s, rx, tx, slot)
             });
         }
         drop(enc_tx);

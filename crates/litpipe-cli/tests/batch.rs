@@ -716,3 +716,41 @@ fn turntable_writes_an_animation() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains(".gif or .png"));
 }
+
+#[test]
+fn an_input_over_the_time_limit_is_an_error_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let suzanne = real("ply/suzanne.ply");
+    let o = litpipe(
+        &[
+            "batch",
+            suzanne.to_str().unwrap(),
+            "-o",
+            "out",
+            "--views",
+            "orbit:50",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--time-limit",
+            "0.000001",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(!o.status.success());
+    let out = dir.path().join("out");
+    let r = rows(&out);
+    assert_eq!(r[0]["status"], "error");
+    let e = r[0]["error"].as_str().unwrap();
+    assert!(
+        e.contains("over the time limit of 0.000001 s (--time-limit)"),
+        "{e}"
+    );
+    assert_eq!(
+        tree(&out).len(),
+        1,
+        "only results.jsonl: nothing partial is kept"
+    );
+}

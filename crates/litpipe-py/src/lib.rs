@@ -9,6 +9,7 @@
 //! The `litpipe` Python package (`python/litpipe`) re-exports these classes and adds the
 //! `Image` and `Frame` result types and the one-call `litpipe.render`.
 
+mod batch;
 mod convert;
 mod errors;
 mod file_materials;
@@ -35,5 +36,8 @@ fn _litpipe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyScene>()?;
     m.add_function(wrap_pyfunction!(output::encode_png, m)?)?;
     m.add_function(wrap_pyfunction!(output::write_png, m)?)?;
+    m.add_class::<batch::BatchRenderer>()?;
+    m.add_function(wrap_pyfunction!(batch::_batch_expand, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::_batch_write_results, m)?)?;
     Ok(())
 }

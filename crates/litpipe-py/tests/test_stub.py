@@ -29,7 +29,8 @@ def stub_classes() -> dict:
 
 def test_stub_matches_the_native_module():
     classes = stub_classes()
-    runtime = {n for n in dir(native) if isinstance(getattr(native, n), type) and not n.startswith("_")}
+    # Private classes (``_BatchRenderer``, used by ``litpipe.batch``) are named in the stub too.
+    runtime = {n for n in dir(native) if isinstance(getattr(native, n), type) and not n.startswith("__")}
     assert set(classes) == runtime
     for name, members in classes.items():
         have = {m for m in dir(getattr(native, name)) if not m.startswith("_")}

@@ -33,6 +33,7 @@ from ._litpipe import (
     encode_png,
     write_png,
 )
+from ._batch import batch
 from ._types import Frame, Image
 
 __all__ = [
@@ -46,6 +47,7 @@ __all__ = [
     "Object",
     "Scene",
     "__version__",
+    "batch",
     "encode_png",
     "render",
     "write_png",

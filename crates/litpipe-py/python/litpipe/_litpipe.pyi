@@ -465,3 +465,30 @@ def encode_png(image: npt.NDArray[np.uint8]) -> bytes:
 
 def write_png(path: _PathLike, image: npt.NDArray[np.uint8]) -> None:
     """Writes an (H, W, 3) uint8 array as PNG ((H, W, 4) as RGBA), atomically."""
+
+class _BatchRenderer:
+    """The batch engine with its renderers (one per worker), kept between calls; used by
+    ``litpipe.batch``."""
+    def __init__(
+        self,
+        views: str = "orbit:12",
+        aovs: Sequence[str] = (),
+        workers: int = 0,
+        width: int = 512,
+        height: int = 512,
+        samples: int = 4,
+        alpha: bool = False,
+        time_limit: Optional[float] = None,
+        max_triangles: int = 20000000,
+        max_file_bytes: int = 4294967296,
+        exr_compression: str = "rle",
+        write_results: bool = True,
+    ) -> None: ...
+    def run(self, items: Sequence[Tuple[_PathLike, str]], out: _PathLike) -> Tuple[List[str], str]:
+        """Renders ``(path, name)`` items into ``out``: the rows as JSON lines, the totals as JSON."""
+
+def _batch_expand(inputs: Sequence[_PathLike]) -> List[Tuple[str, str]]:
+    """Expands files, folders and .txt/.jsonl lists into ``(path, name)`` pairs."""
+
+def _batch_write_results(out: _PathLike, lines: Sequence[str]) -> None:
+    """Writes ``out/results.jsonl`` atomically."""
