@@ -171,3 +171,54 @@ fn gouraud_positions_and_normals_are_phongs() {
         assert_eq!(first, None, "{name} value {first:?} differs");
     }
 }
+
+#[test]
+fn geometry_planes_change_no_colour_and_match_the_full_path() {
+    // Depth, position and normal alone take the colour-only shading (many pixels at a time)
+    // and write the planes beside it; with `linear` too, every plane comes from the
+    // pixel-at-a-time loop. Both must give the same bytes and the same planes.
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        for alpha in [false, true] {
+            let mut s = lit_scene(shading);
+            s.render.alpha = alpha;
+            for level in litpipe::SimdLevel::ALL
+                .into_iter()
+                .filter(|l| l.is_supported())
+            {
+                let r = Renderer::with_simd(2, level).unwrap();
+                let plain = r.render(&s).unwrap();
+                let geometry = Outputs {
+                    depth: true,
+                    position: true,
+                    normal: true,
+                    ..Outputs::default()
+                };
+                let fast = r.render_with(&s, geometry).unwrap();
+                let full = r
+                    .render_with(
+                        &s,
+                        Outputs {
+                            linear: true,
+                            ..geometry
+                        },
+                    )
+                    .unwrap();
+                let what = format!("{shading:?}, alpha {alpha}, {}", level.name());
+                assert_eq!(fast.color, plain.color, "{what}");
+                assert_eq!(fast.alpha, plain.alpha, "{what}");
+                assert_eq!(full.color, plain.color, "{what}");
+                assert_eq!(fast.depth, full.depth, "{what}");
+                assert_eq!(fast.position, full.position, "{what}");
+                assert_eq!(fast.normal, full.normal, "{what}");
+                let drawn = fast
+                    .depth
+                    .as_ref()
+                    .unwrap()
+                    .iter()
+                    .filter(|&&d| d < 1.0)
+                    .count();
+                assert!(drawn > 1000, "{what}: {drawn} pixels drawn");
+            }
+        }
+    }
+}

@@ -254,6 +254,35 @@ impl FrameTarget {
         }
     }
 
+    /// Writes pixel `(x, y)`'s depth, position and normal, where the frame has those planes.
+    ///
+    /// # Safety
+    /// As [`FrameTarget::write`].
+    #[inline]
+    pub unsafe fn write_geometry(
+        &self,
+        x: usize,
+        y: usize,
+        depth: f32,
+        position: Vec3,
+        normal: Vec3,
+    ) {
+        let i = y * self.width + x;
+        // Safety: guaranteed by the caller; null planes were not requested.
+        unsafe {
+            for (plane, v) in [(self.position, position), (self.normal, normal)] {
+                if !plane.is_null() {
+                    plane
+                        .add(3 * i)
+                        .copy_from_nonoverlapping(v.to_array().as_ptr(), 3);
+                }
+            }
+            if !self.depth.is_null() {
+                *self.depth.add(i) = depth;
+            }
+        }
+    }
+
     /// Writes pixel `(x, y)` to every plane the frame has.
     ///
     /// # Safety

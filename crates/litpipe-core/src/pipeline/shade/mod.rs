@@ -158,6 +158,14 @@ pub(crate) fn shade_tile(
         shade_tile_color(inputs, rect, buf, gb, target);
         return;
     }
+    if !inputs.ctx.terms && !outputs.terms && !outputs.linear && !outputs.coverage {
+        // Only geometry besides the colour (depth, position, normal: what batch renders of
+        // datasets ask for): the colour by the colour-only paths, many pixels at a time, which
+        // give the same bytes as the pixel-at-a-time loop below; then the planes.
+        shade_tile_color(inputs, rect, buf, gb, target);
+        write_geometry(inputs, rect, buf, target, outputs);
+        return;
+    }
     let encoding = inputs.ctx.settings.encoding;
     let background = inputs.ctx.settings.background;
     let background_bytes = output::encode(background, encoding);
@@ -200,6 +208,34 @@ pub(crate) fn shade_tile(
             // Safety: tiles are disjoint, so no other thread writes pixel (x, y), and `x, y`
             // lie inside the image (`rect` is clamped to it).
             unsafe { target.write(x as usize, y as usize, &px) };
+        }
+    }
+}
+
+/// Writes the depth, position and normal planes of a tile (1, zero and zero where nothing was
+/// drawn), as [`shade_tile`]'s pixel loop does.
+fn write_geometry(
+    inputs: &ShadeInputs,
+    rect: Rect,
+    buf: &TileBuffers,
+    target: &FrameTarget,
+    outputs: Outputs,
+) {
+    for y in rect[1]..=rect[3] {
+        let row = ((y - rect[1]) as u32 * TILE) as usize;
+        for x in rect[0]..=rect[2] {
+            let i = row + (x - rect[0]) as usize;
+            let id = buf.id[i];
+            let (mut depth, mut position, mut normal) = (1.0, Vec3::ZERO, Vec3::ZERO);
+            if id != NO_TRIANGLE {
+                depth = buf.depth[i];
+                if outputs.position || outputs.normal {
+                    let (chunk, tri) = inputs.lookup(id);
+                    (position, normal) = geometry(inputs, chunk, tri, x, y);
+                }
+            }
+            // Safety: as in `shade_tile`.
+            unsafe { target.write_geometry(x as usize, y as usize, depth, position, normal) };
         }
     }
 }
