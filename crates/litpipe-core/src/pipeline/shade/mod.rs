@@ -221,6 +221,7 @@ fn write_geometry(
     target: &FrameTarget,
     outputs: Outputs,
 ) {
+    let mut cache: Option<(u32, TriGeometry)> = None;
     for y in rect[1]..=rect[3] {
         let row = ((y - rect[1]) as u32 * TILE) as usize;
         for x in rect[0]..=rect[2] {
@@ -230,8 +231,14 @@ fn write_geometry(
             if id != NO_TRIANGLE {
                 depth = buf.depth[i];
                 if outputs.position || outputs.normal {
-                    let (chunk, tri) = inputs.lookup(id);
-                    (position, normal) = geometry(inputs, chunk, tri, x, y);
+                    // The triangle's planes once per run of its pixels, not once per pixel
+                    // (the same values as `geometry`, which makes them anew each call).
+                    if cache.as_ref().is_none_or(|(c, _)| *c != id) {
+                        let (chunk, tri) = inputs.lookup(id);
+                        cache = Some((id, TriGeometry::new(inputs, chunk, tri)));
+                    }
+                    let (_, g) = cache.as_ref().expect("set just above");
+                    (position, normal) = g.at(x, y);
                 }
             }
             // Safety: as in `shade_tile`.
