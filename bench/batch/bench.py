@@ -1,4 +1,5 @@
-"""The batch benchmark: see run.sh. Prints a Markdown table and writes bench/batch/last.json."""
+"""The batch benchmark: see run.sh. Prints a Markdown table and writes the raw times to
+target/bench-batch-last.json."""
 
 from __future__ import annotations
 
@@ -133,6 +134,8 @@ def main() -> None:
     ap.add_argument("--cli", required=True)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--no-ray", action="store_true")
+    ap.add_argument("--ray-repeat", type=int, default=3,
+                    help="the Ray runs render the meshes this many times (actor start-up amortised)")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="litpipe-batch-bench-"))
     meshes = []
@@ -156,7 +159,7 @@ def main() -> None:
         for r in range(args.rounds):
             for w in (1, 2):
                 out = work / f"ray{w}-{r}"
-                runs[f"ray{w}"].append(run_ray(meshes, out, w))
+                runs[f"ray{w}"].append(run_ray(meshes * args.ray_repeat, out, w))
                 shutil.rmtree(out)
                 print(f"ray{w}", r, runs[f"ray{w}"][-1], file=sys.stderr)
         ray.shutdown()
@@ -165,12 +168,13 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for k, m in med.items():
         cols = " | ".join(f"{m[s]:.2f}" if s in m else "-" for s in ("load", "render", "encode", "write"))
-        print(f"| {k} | {views / m['wall']:.1f} | {m['wall']:.2f} | {cols} |")
+        n = views * (args.ray_repeat if k.startswith("ray") else 1)
+        print(f"| {k} | {n / m['wall']:.1f} | {m['wall']:.2f} | {cols} |")
     ratio = med["pyrender"]["wall"] / med["litpipe"]["wall"]
     print(f"\nlitpipe / pyrender views per second: {ratio:.1f}x")
     if "ray2" in med:
         print(f"Ray 2 workers / 1 worker: {med['ray1']['wall'] / med['ray2']['wall']:.2f}x")
-    Path(__file__).with_name("last.json").write_text(json.dumps({"views": views, "runs": runs}, indent=1))
+    Path(__file__).resolve().parents[2].joinpath("target", "bench-batch-last.json").write_text(json.dumps({"views": views, "runs": runs}, indent=1))
     shutil.rmtree(work)
 
 
