@@ -754,3 +754,61 @@ fn an_input_over_the_time_limit_is_an_error_row() {
         "only results.jsonl: nothing partial is kept"
     );
 }
+
+#[test]
+fn ctrl_c_stops_with_the_rows_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let suzanne = real("ply/suzanne.ply");
+    let n = 200;
+    let list: String = (0..n).map(|_| format!("{}\n", suzanne.display())).collect();
+    std::fs::write(dir.path().join("list.txt"), list).unwrap();
+    let out = dir.path().join("out");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_litpipe"))
+        .args([
+            "batch",
+            "list.txt",
+            "-o",
+            "out",
+            "--views",
+            "orbit:24",
+            "--width",
+            "128",
+            "--height",
+            "128",
+            "--workers",
+            "1",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(out.join("results.jsonl")).map_or(0, |t| t.lines().count()) < 1 {
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no input finished in 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("interrupted:") && stderr.contains(&format!("of {n} inputs finished")),
+        "{stderr}"
+    );
+    let r = rows(&out);
+    assert!(!r.is_empty() && r.len() < n, "{} rows", r.len());
+    let folders = std::fs::read_dir(&out).unwrap().count() - 1;
+    assert_eq!(folders, r.len(), "a folder per row, none partial");
+    assert!(
+        r.iter()
+            .all(|row| row["status"] == "ok" && row["views"] == 24)
+    );
+}
