@@ -1,16 +1,20 @@
-//! `litpipe.Camera`, `Light`, `Material`, `Object` and `Scene`: the scene contract's tables as
-//! Python classes with keyword arguments named like the TOML keys. They only convert: every
-//! value is checked by the core's `validate::scene`, and rendering is the core's `Renderer`.
+//! `litpipe.Scene`, and with `Camera`, `Light`, `Material` and `Object` (their own modules,
+//! re-exported here) the scene contract's tables as Python classes with keyword arguments
+//! named like the TOML keys. They only convert: every value is checked by the core's
+//! `validate::scene`, and rendering is the core's `Renderer`.
 
-use crate::convert::{self, ProjectionKind, type_name};
+pub use crate::camera::*;
+use crate::convert::{self, type_name};
 use crate::errors;
+pub use crate::light::*;
+pub use crate::material::*;
 use crate::mesh::{Param, PyMesh, Source, as_mesh};
+pub use crate::object::*;
 use crate::output;
 use litpipe::glam::Vec3;
 use litpipe::primitives::Primitive;
 use litpipe::{
-    Camera, Light, LightKind, Material, Mesh, NormalMode, Object, Outputs, Projection,
-    RenderSettings, Renderer, Scene, Transform, normals, validate,
+    Camera, Light, NormalMode, Object, Outputs, RenderSettings, Renderer, Scene, normals, validate,
 };
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -18,1137 +22,6 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-
-// ---------------------------------------------------------------------------------------------
-// Camera
-
-/// A look-at camera: the ``[camera]`` table.
-///
-/// ``Camera(eye=(0, 1, 5), target=(0, 0, 0), up=(0, 1, 0), projection="perspective",
-/// fov_y=45.0, height=2.0, near=0.1, far=100.0)``; ``fov_y`` (degrees, vertical) applies to
-/// perspective cameras, ``height`` (world units) to orthographic ones.
-#[pyclass(name = "Camera", module = "litpipe")]
-#[derive(Clone)]
-pub struct PyCamera {
-    eye: Vec3,
-    target: Vec3,
-    up: Vec3,
-    projection: ProjectionKind,
-    fov_y: f32,
-    height: f32,
-    near: f32,
-    far: f32,
-}
-
-impl PyCamera {
-    pub fn to_core(&self) -> Camera {
-        Camera {
-            eye: self.eye,
-            target: self.target,
-            up: self.up,
-            projection: match self.projection {
-                ProjectionKind::Perspective => Projection::Perspective { fov_y: self.fov_y },
-                ProjectionKind::Orthographic => Projection::Orthographic {
-                    height: self.height,
-                },
-            },
-            near: self.near,
-            far: self.far,
-        }
-    }
-
-    pub fn from_core(c: &Camera) -> Self {
-        let (projection, fov_y, height) = match c.projection {
-            Projection::Perspective { fov_y } => (ProjectionKind::Perspective, fov_y, 2.0),
-            Projection::Orthographic { height } => (ProjectionKind::Orthographic, 45.0, height),
-        };
-        PyCamera {
-            eye: c.eye,
-            target: c.target,
-            up: c.up,
-            projection,
-            fov_y,
-            height,
-            near: c.near,
-            far: c.far,
-        }
-    }
-}
-
-#[pymethods]
-impl PyCamera {
-    #[new]
-    #[pyo3(signature = (*, eye=None, target=None, up=None, projection=None, fov_y=None, height=None, near=None, far=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        eye: Option<&Bound<'_, PyAny>>,
-        target: Option<&Bound<'_, PyAny>>,
-        up: Option<&Bound<'_, PyAny>>,
-        projection: Option<&Bound<'_, PyAny>>,
-        fov_y: Option<&Bound<'_, PyAny>>,
-        height: Option<&Bound<'_, PyAny>>,
-        near: Option<&Bound<'_, PyAny>>,
-        far: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let mut c = PyCamera::from_core(&Camera::default());
-        if let Some(v) = eye {
-            c.eye = convert::vec3("camera.eye", v)?;
-        }
-        if let Some(v) = target {
-            c.target = convert::vec3("camera.target", v)?;
-        }
-        if let Some(v) = up {
-            c.up = convert::vec3("camera.up", v)?;
-        }
-        if let Some(v) = projection {
-            c.projection = convert::parse_name("camera.projection", v, convert::PROJECTION)?;
-        }
-        match c.projection {
-            ProjectionKind::Perspective if height.is_some() => {
-                return Err(PyValueError::new_err(
-                    "camera.height: applies to orthographic cameras only; a perspective camera takes fov_y",
-                ));
-            }
-            ProjectionKind::Orthographic if fov_y.is_some() => {
-                return Err(PyValueError::new_err(
-                    "camera.fov_y: applies to perspective cameras only; an orthographic camera takes height",
-                ));
-            }
-            _ => {}
-        }
-        if let Some(v) = fov_y {
-            c.fov_y = convert::float("camera.fov_y", v)?;
-        }
-        if let Some(v) = height {
-            c.height = convert::float("camera.height", v)?;
-        }
-        if let Some(v) = near {
-            c.near = convert::float("camera.near", v)?;
-        }
-        if let Some(v) = far {
-            c.far = convert::float("camera.far", v)?;
-        }
-        let scene = Scene {
-            camera: c.to_core(),
-            ..Scene::default()
-        };
-        validate::scene(&scene).map_err(errors::scene)?;
-        Ok(c)
-    }
-
-    /// The eye position, world space.
-    #[getter]
-    fn get_eye(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.eye)
-    }
-    #[setter]
-    fn set_eye(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.eye = convert::vec3("camera.eye", v)?;
-        Ok(())
-    }
-    /// The point looked at, world space.
-    #[getter]
-    fn get_target(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.target)
-    }
-    #[setter]
-    fn set_target(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.target = convert::vec3("camera.target", v)?;
-        Ok(())
-    }
-    /// The up direction, world space.
-    #[getter]
-    fn get_up(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.up)
-    }
-    #[setter]
-    fn set_up(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.up = convert::vec3("camera.up", v)?;
-        Ok(())
-    }
-    /// ``"perspective"`` or ``"orthographic"``.
-    #[getter]
-    fn get_projection(&self) -> &'static str {
-        convert::name_of(self.projection, convert::PROJECTION)
-    }
-    #[setter]
-    fn set_projection(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.projection = convert::parse_name("camera.projection", v, convert::PROJECTION)?;
-        Ok(())
-    }
-    /// Vertical field of view in degrees (perspective).
-    #[getter]
-    fn get_fov_y(&self) -> f32 {
-        self.fov_y
-    }
-    #[setter]
-    fn set_fov_y(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.fov_y = convert::float("camera.fov_y", v)?;
-        Ok(())
-    }
-    /// Height of the view in world units (orthographic).
-    #[getter]
-    fn get_height(&self) -> f32 {
-        self.height
-    }
-    #[setter]
-    fn set_height(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.height = convert::float("camera.height", v)?;
-        Ok(())
-    }
-    /// Distance to the near plane, > 0.
-    #[getter]
-    fn get_near(&self) -> f32 {
-        self.near
-    }
-    #[setter]
-    fn set_near(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.near = convert::float("camera.near", v)?;
-        Ok(())
-    }
-    /// Distance to the far plane, > near.
-    #[getter]
-    fn get_far(&self) -> f32 {
-        self.far
-    }
-    #[setter]
-    fn set_far(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.far = convert::float("camera.far", v)?;
-        Ok(())
-    }
-
-    /// A copy of this camera.
-    fn copy(&self) -> Self {
-        self.clone()
-    }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
-        Ok(match other.cast::<PyCamera>() {
-            Ok(o) => self.to_core() == o.try_borrow()?.to_core(),
-            Err(_) => false,
-        })
-    }
-
-    fn __repr__(&self) -> String {
-        let lens = match self.projection {
-            ProjectionKind::Perspective => format!("fov_y={}", self.fov_y),
-            ProjectionKind::Orthographic => format!("height={}", self.height),
-        };
-        format!(
-            "Camera(eye={:?}, target={:?}, up={:?}, projection=\"{}\", {lens}, near={}, far={})",
-            self.eye.to_array(),
-            self.target.to_array(),
-            self.up.to_array(),
-            self.get_projection(),
-            self.near,
-            self.far
-        )
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Light
-
-/// A light: one ``[[lights]]`` entry. Build one with ``Light.point``, ``Light.directional``,
-/// ``Light.spot`` or ``Light(kind, ...)`` with the TOML keys.
-///
-/// ``intensity`` sets both the diffuse (Id) and specular (Is) intensities; ``diffuse`` and
-/// ``specular`` override them. Intensities are linear RGB and may exceed 1.
-#[pyclass(name = "Light", module = "litpipe")]
-#[derive(Clone)]
-pub struct PyLight {
-    pub inner: Light,
-}
-
-fn kind_name(k: &LightKind) -> &'static str {
-    match k {
-        LightKind::Point { .. } => "point",
-        LightKind::Directional { .. } => "directional",
-        LightKind::Spot { .. } => "spot",
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn build_light(
-    kind: &str,
-    position: Option<&Bound<'_, PyAny>>,
-    direction: Option<&Bound<'_, PyAny>>,
-    intensity: Option<&Bound<'_, PyAny>>,
-    diffuse: Option<&Bound<'_, PyAny>>,
-    specular: Option<&Bound<'_, PyAny>>,
-    attenuation: Option<&Bound<'_, PyAny>>,
-    cutoff: Option<&Bound<'_, PyAny>>,
-    exponent: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Light> {
-    let kind = convert::lookup(
-        "light.kind",
-        kind,
-        &[("point", 0u8), ("directional", 1), ("spot", 2)],
-    )?;
-    let kind_text = ["point", "directional", "spot"][kind as usize];
-    let forbid = |present: bool, field: &str| -> PyResult<()> {
-        if present {
-            Err(PyValueError::new_err(format!(
-                "light.{field}: a {kind_text} light has no `{field}`"
-            )))
-        } else {
-            Ok(())
-        }
-    };
-    let need = |v: Option<&Bound<'_, PyAny>>, field: &str| -> PyResult<Vec3> {
-        match v {
-            Some(v) if !v.is_none() => convert::vec3(&format!("light.{field}"), v),
-            _ => Err(PyValueError::new_err(format!(
-                "light: a {kind_text} light needs `{field}`"
-            ))),
-        }
-    };
-    let opt3 = |v: Option<&Bound<'_, PyAny>>, field: &str| -> PyResult<Option<Vec3>> {
-        match v {
-            Some(v) if !v.is_none() => Ok(Some(convert::vec3(&format!("light.{field}"), v)?)),
-            _ => Ok(None),
-        }
-    };
-    let present = |v: Option<&Bound<'_, PyAny>>| v.is_some_and(|v| !v.is_none());
-    let intensity = opt3(intensity, "intensity")?.unwrap_or(Vec3::ONE);
-    let abc = opt3(attenuation, "attenuation")?.map_or([1.0, 0.0, 0.0], |v| v.to_array());
-    let kind = match kind {
-        0 => {
-            forbid(present(direction), "direction")?;
-            forbid(present(cutoff), "cutoff")?;
-            forbid(present(exponent), "exponent")?;
-            LightKind::Point {
-                position: need(position, "position")?,
-                attenuation: abc,
-            }
-        }
-        1 => {
-            forbid(present(position), "position")?;
-            forbid(present(attenuation), "attenuation")?;
-            forbid(present(cutoff), "cutoff")?;
-            forbid(present(exponent), "exponent")?;
-            LightKind::Directional {
-                direction: need(direction, "direction")?,
-            }
-        }
-        _ => LightKind::Spot {
-            position: need(position, "position")?,
-            direction: need(direction, "direction")?,
-            cutoff: match cutoff {
-                Some(v) if !v.is_none() => convert::float("light.cutoff", v)?,
-                _ => 30.0,
-            },
-            exponent: match exponent {
-                Some(v) if !v.is_none() => convert::float("light.exponent", v)?,
-                _ => 0.0,
-            },
-            attenuation: abc,
-        },
-    };
-    let light = Light {
-        kind,
-        diffuse: opt3(diffuse, "diffuse")?.unwrap_or(intensity),
-        specular: opt3(specular, "specular")?.unwrap_or(intensity),
-    };
-    check_light(&light)?;
-    Ok(light)
-}
-
-fn check_light(light: &Light) -> PyResult<()> {
-    let scene = Scene {
-        lights: vec![*light],
-        ..Scene::default()
-    };
-    validate::scene(&scene).map_err(|e| errors::scene_as(e, "lights[0]", "light"))
-}
-
-impl PyLight {
-    fn no_field(&self, field: &str) -> PyErr {
-        PyValueError::new_err(format!(
-            "light.{field}: a {} light has no `{field}`",
-            kind_name(&self.inner.kind)
-        ))
-    }
-}
-
-#[pymethods]
-impl PyLight {
-    #[new]
-    #[pyo3(signature = (kind, *, position=None, direction=None, intensity=None, diffuse=None, specular=None, attenuation=None, cutoff=None, exponent=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        kind: &str,
-        position: Option<&Bound<'_, PyAny>>,
-        direction: Option<&Bound<'_, PyAny>>,
-        intensity: Option<&Bound<'_, PyAny>>,
-        diffuse: Option<&Bound<'_, PyAny>>,
-        specular: Option<&Bound<'_, PyAny>>,
-        attenuation: Option<&Bound<'_, PyAny>>,
-        cutoff: Option<&Bound<'_, PyAny>>,
-        exponent: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        Ok(PyLight {
-            inner: build_light(
-                kind,
-                position,
-                direction,
-                intensity,
-                diffuse,
-                specular,
-                attenuation,
-                cutoff,
-                exponent,
-            )?,
-        })
-    }
-
-    /// A point light at ``position`` (world space); ``f_att = 1 / (a + b d + c d^2)`` with
-    /// ``attenuation = (a, b, c)``, default ``(1, 0, 0)``.
-    #[staticmethod]
-    #[pyo3(signature = (position, *, intensity=None, diffuse=None, specular=None, attenuation=None))]
-    fn point(
-        position: &Bound<'_, PyAny>,
-        intensity: Option<&Bound<'_, PyAny>>,
-        diffuse: Option<&Bound<'_, PyAny>>,
-        specular: Option<&Bound<'_, PyAny>>,
-        attenuation: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        Ok(PyLight {
-            inner: build_light(
-                "point",
-                Some(position),
-                None,
-                intensity,
-                diffuse,
-                specular,
-                attenuation,
-                None,
-                None,
-            )?,
-        })
-    }
-
-    /// A light at infinity travelling along ``direction`` (so ``L = -normalize(direction)``).
-    #[staticmethod]
-    #[pyo3(signature = (direction, *, intensity=None, diffuse=None, specular=None))]
-    fn directional(
-        direction: &Bound<'_, PyAny>,
-        intensity: Option<&Bound<'_, PyAny>>,
-        diffuse: Option<&Bound<'_, PyAny>>,
-        specular: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        Ok(PyLight {
-            inner: build_light(
-                "directional",
-                None,
-                Some(direction),
-                intensity,
-                diffuse,
-                specular,
-                None,
-                None,
-                None,
-            )?,
-        })
-    }
-
-    /// A spot light at ``position`` shining along ``direction``; ``cutoff`` is the cone's
-    /// half-angle in degrees (default 30), ``exponent`` the falloff ``max(0, -L.D)^exponent``
-    /// (default 0).
-    #[staticmethod]
-    #[pyo3(signature = (position, direction, *, cutoff=None, exponent=None, intensity=None, diffuse=None, specular=None, attenuation=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn spot(
-        position: &Bound<'_, PyAny>,
-        direction: &Bound<'_, PyAny>,
-        cutoff: Option<&Bound<'_, PyAny>>,
-        exponent: Option<&Bound<'_, PyAny>>,
-        intensity: Option<&Bound<'_, PyAny>>,
-        diffuse: Option<&Bound<'_, PyAny>>,
-        specular: Option<&Bound<'_, PyAny>>,
-        attenuation: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        Ok(PyLight {
-            inner: build_light(
-                "spot",
-                Some(position),
-                Some(direction),
-                intensity,
-                diffuse,
-                specular,
-                attenuation,
-                cutoff,
-                exponent,
-            )?,
-        })
-    }
-
-    /// ``"point"``, ``"directional"`` or ``"spot"``.
-    #[getter]
-    fn kind(&self) -> &'static str {
-        kind_name(&self.inner.kind)
-    }
-
-    /// World-space position (point and spot lights), else None.
-    #[getter]
-    fn get_position(&self) -> Option<(f64, f64, f64)> {
-        match self.inner.kind {
-            LightKind::Point { position, .. } | LightKind::Spot { position, .. } => {
-                Some(convert::tuple3(position))
-            }
-            LightKind::Directional { .. } => None,
-        }
-    }
-    #[setter]
-    fn set_position(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let p = convert::vec3("light.position", v)?;
-        match &mut self.inner.kind {
-            LightKind::Point { position, .. } | LightKind::Spot { position, .. } => *position = p,
-            LightKind::Directional { .. } => return Err(self.no_field("position")),
-        }
-        Ok(())
-    }
-
-    /// Direction of travel (directional and spot lights), else None.
-    #[getter]
-    fn get_direction(&self) -> Option<(f64, f64, f64)> {
-        match self.inner.kind {
-            LightKind::Directional { direction } | LightKind::Spot { direction, .. } => {
-                Some(convert::tuple3(direction))
-            }
-            LightKind::Point { .. } => None,
-        }
-    }
-    #[setter]
-    fn set_direction(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let d = convert::vec3("light.direction", v)?;
-        match &mut self.inner.kind {
-            LightKind::Directional { direction } | LightKind::Spot { direction, .. } => {
-                *direction = d
-            }
-            LightKind::Point { .. } => return Err(self.no_field("direction")),
-        }
-        Ok(())
-    }
-
-    /// ``(a, b, c)`` of ``f_att = 1 / (a + b d + c d^2)`` (point and spot lights), else None.
-    #[getter]
-    fn get_attenuation(&self) -> Option<(f64, f64, f64)> {
-        match self.inner.kind {
-            LightKind::Point { attenuation, .. } | LightKind::Spot { attenuation, .. } => {
-                Some(convert::tuple3(Vec3::from_array(attenuation)))
-            }
-            LightKind::Directional { .. } => None,
-        }
-    }
-    #[setter]
-    fn set_attenuation(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let a = convert::vec3("light.attenuation", v)?.to_array();
-        match &mut self.inner.kind {
-            LightKind::Point { attenuation, .. } | LightKind::Spot { attenuation, .. } => {
-                *attenuation = a
-            }
-            LightKind::Directional { .. } => return Err(self.no_field("attenuation")),
-        }
-        Ok(())
-    }
-
-    /// The cone's half-angle in degrees (spot lights), else None.
-    #[getter]
-    fn get_cutoff(&self) -> Option<f32> {
-        match self.inner.kind {
-            LightKind::Spot { cutoff, .. } => Some(cutoff),
-            _ => None,
-        }
-    }
-    #[setter]
-    fn set_cutoff(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let c = convert::float("light.cutoff", v)?;
-        match &mut self.inner.kind {
-            LightKind::Spot { cutoff, .. } => *cutoff = c,
-            _ => return Err(self.no_field("cutoff")),
-        }
-        Ok(())
-    }
-
-    /// The spot falloff exponent (spot lights), else None.
-    #[getter]
-    fn get_exponent(&self) -> Option<f32> {
-        match self.inner.kind {
-            LightKind::Spot { exponent, .. } => Some(exponent),
-            _ => None,
-        }
-    }
-    #[setter]
-    fn set_exponent(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let x = convert::float("light.exponent", v)?;
-        match &mut self.inner.kind {
-            LightKind::Spot { exponent, .. } => *exponent = x,
-            _ => return Err(self.no_field("exponent")),
-        }
-        Ok(())
-    }
-
-    /// Id, the diffuse intensity (linear RGB).
-    #[getter]
-    fn get_diffuse(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.diffuse)
-    }
-    #[setter]
-    fn set_diffuse(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.diffuse = convert::vec3("light.diffuse", v)?;
-        Ok(())
-    }
-
-    /// Is, the specular intensity (linear RGB).
-    #[getter]
-    fn get_specular(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.specular)
-    }
-    #[setter]
-    fn set_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.specular = convert::vec3("light.specular", v)?;
-        Ok(())
-    }
-
-    /// A copy of this light.
-    fn copy(&self) -> Self {
-        self.clone()
-    }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
-        Ok(match other.cast::<PyLight>() {
-            Ok(o) => self.inner == o.try_borrow()?.inner,
-            Err(_) => false,
-        })
-    }
-
-    fn __repr__(&self) -> String {
-        let l = &self.inner;
-        let geometry = match l.kind {
-            LightKind::Point {
-                position,
-                attenuation,
-            } => format!(
-                "point({:?}, attenuation={attenuation:?}",
-                position.to_array()
-            ),
-            LightKind::Directional { direction } => {
-                format!("directional({:?}", direction.to_array())
-            }
-            LightKind::Spot {
-                position,
-                direction,
-                cutoff,
-                exponent,
-                attenuation,
-            } => format!(
-                "spot({:?}, {:?}, cutoff={cutoff}, exponent={exponent}, attenuation={attenuation:?}",
-                position.to_array(),
-                direction.to_array()
-            ),
-        };
-        format!(
-            "Light.{geometry}, diffuse={:?}, specular={:?})",
-            l.diffuse.to_array(),
-            l.specular.to_array()
-        )
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Material
-
-/// The lecture's material: object colours Oa, Od, Os, coefficients ka, kd, ks, exponent n
-/// (``shininess``) and an emission E. One ``[materials.NAME]`` table.
-///
-/// ``color`` sets Oa and Od; ``ambient_color`` and ``diffuse_color`` override them. Defaults:
-/// color 0.8 grey, white ``specular_color``, no emission, ka 0.1, kd 0.7, ks 0.5, shininess 32.
-/// ``name`` is the table name ``Scene.to_toml`` writes (optional).
-#[pyclass(name = "Material", module = "litpipe")]
-#[derive(Clone)]
-pub struct PyMaterial {
-    pub inner: Material,
-    pub name: Option<String>,
-}
-
-fn check_material(m: &Material) -> PyResult<()> {
-    let scene = Scene {
-        objects: vec![Object {
-            mesh: Arc::new(Mesh::default()),
-            material: *m,
-            transform: Transform::default(),
-        }],
-        ..Scene::default()
-    };
-    validate::scene(&scene).map_err(|e| errors::scene_as(e, "objects[0].material", "material"))
-}
-
-impl PyMaterial {
-    /// A material with these values and no name.
-    pub fn from_core(inner: Material) -> Self {
-        PyMaterial { inner, name: None }
-    }
-}
-
-#[pymethods]
-impl PyMaterial {
-    #[new]
-    #[pyo3(signature = (color=None, *, ambient_color=None, diffuse_color=None, specular_color=None, emission=None, ka=None, kd=None, ks=None, shininess=None, name=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        color: Option<&Bound<'_, PyAny>>,
-        ambient_color: Option<&Bound<'_, PyAny>>,
-        diffuse_color: Option<&Bound<'_, PyAny>>,
-        specular_color: Option<&Bound<'_, PyAny>>,
-        emission: Option<&Bound<'_, PyAny>>,
-        ka: Option<&Bound<'_, PyAny>>,
-        kd: Option<&Bound<'_, PyAny>>,
-        ks: Option<&Bound<'_, PyAny>>,
-        shininess: Option<&Bound<'_, PyAny>>,
-        name: Option<String>,
-    ) -> PyResult<Self> {
-        let mut m = Material::default();
-        if let Some(v) = color.filter(|v| !v.is_none()) {
-            let c = convert::vec3("material.color", v)?;
-            m.ambient_color = c;
-            m.diffuse_color = c;
-        }
-        if let Some(v) = ambient_color.filter(|v| !v.is_none()) {
-            m.ambient_color = convert::vec3("material.ambient_color", v)?;
-        }
-        if let Some(v) = diffuse_color.filter(|v| !v.is_none()) {
-            m.diffuse_color = convert::vec3("material.diffuse_color", v)?;
-        }
-        if let Some(v) = specular_color.filter(|v| !v.is_none()) {
-            m.specular_color = convert::vec3("material.specular_color", v)?;
-        }
-        if let Some(v) = emission.filter(|v| !v.is_none()) {
-            m.emission = convert::vec3("material.emission", v)?;
-        }
-        if let Some(v) = ka.filter(|v| !v.is_none()) {
-            m.ka = convert::float("material.ka", v)?;
-        }
-        if let Some(v) = kd.filter(|v| !v.is_none()) {
-            m.kd = convert::float("material.kd", v)?;
-        }
-        if let Some(v) = ks.filter(|v| !v.is_none()) {
-            m.ks = convert::float("material.ks", v)?;
-        }
-        if let Some(v) = shininess.filter(|v| !v.is_none()) {
-            m.shininess = convert::float("material.shininess", v)?;
-        }
-        check_material(&m)?;
-        Ok(PyMaterial { inner: m, name })
-    }
-
-    /// Od, the diffuse colour; setting it sets Oa and Od, like the TOML key.
-    #[getter]
-    fn get_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.diffuse_color)
-    }
-    #[setter]
-    fn set_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let c = convert::vec3("material.color", v)?;
-        self.inner.ambient_color = c;
-        self.inner.diffuse_color = c;
-        Ok(())
-    }
-    /// Oa, the ambient colour.
-    #[getter]
-    fn get_ambient_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.ambient_color)
-    }
-    #[setter]
-    fn set_ambient_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ambient_color = convert::vec3("material.ambient_color", v)?;
-        Ok(())
-    }
-    /// Od, the diffuse colour.
-    #[getter]
-    fn get_diffuse_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.diffuse_color)
-    }
-    #[setter]
-    fn set_diffuse_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.diffuse_color = convert::vec3("material.diffuse_color", v)?;
-        Ok(())
-    }
-    /// Os, the specular colour.
-    #[getter]
-    fn get_specular_color(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.specular_color)
-    }
-    #[setter]
-    fn set_specular_color(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.specular_color = convert::vec3("material.specular_color", v)?;
-        Ok(())
-    }
-    /// E, the emission.
-    #[getter]
-    fn get_emission(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.inner.emission)
-    }
-    #[setter]
-    fn set_emission(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.emission = convert::vec3("material.emission", v)?;
-        Ok(())
-    }
-    /// The coefficient of ambient reflection.
-    #[getter]
-    fn get_ka(&self) -> f32 {
-        self.inner.ka
-    }
-    #[setter]
-    fn set_ka(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ka = convert::float("material.ka", v)?;
-        Ok(())
-    }
-    /// The coefficient of diffuse reflection.
-    #[getter]
-    fn get_kd(&self) -> f32 {
-        self.inner.kd
-    }
-    #[setter]
-    fn set_kd(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.kd = convert::float("material.kd", v)?;
-        Ok(())
-    }
-    /// The coefficient of specular reflection.
-    #[getter]
-    fn get_ks(&self) -> f32 {
-        self.inner.ks
-    }
-    #[setter]
-    fn set_ks(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.ks = convert::float("material.ks", v)?;
-        Ok(())
-    }
-    /// The specular exponent n.
-    #[getter]
-    fn get_shininess(&self) -> f32 {
-        self.inner.shininess
-    }
-    #[setter]
-    fn set_shininess(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.shininess = convert::float("material.shininess", v)?;
-        Ok(())
-    }
-    /// The table name ``Scene.to_toml`` writes, or None for a generated one.
-    #[getter]
-    fn get_name(&self) -> Option<String> {
-        self.name.clone()
-    }
-    #[setter]
-    fn set_name(&mut self, name: Option<String>) {
-        self.name = name;
-    }
-
-    /// A copy of this material.
-    fn copy(&self) -> Self {
-        self.clone()
-    }
-
-    /// Equal when every colour and coefficient is; the name is not compared.
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
-        Ok(match other.cast::<PyMaterial>() {
-            Ok(o) => self.inner == o.try_borrow()?.inner,
-            Err(_) => false,
-        })
-    }
-
-    fn __repr__(&self) -> String {
-        let m = &self.inner;
-        let name = self
-            .name
-            .as_ref()
-            .map_or(String::new(), |n| format!(", name={n:?}"));
-        format!(
-            "Material(ambient_color={:?}, diffuse_color={:?}, specular_color={:?}, emission={:?}, ka={}, kd={}, ks={}, shininess={}{name})",
-            m.ambient_color.to_array(),
-            m.diffuse_color.to_array(),
-            m.specular_color.to_array(),
-            m.emission.to_array(),
-            m.ka,
-            m.kd,
-            m.ks,
-            m.shininess
-        )
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Object
-
-/// A mesh placed in the world with a material: one ``[[objects]]`` entry.
-///
-/// ``Object(mesh, material=None, *, translate=(0, 0, 0), rotate=(0, 0, 0), scale=1.0,
-/// normals=None)``: ``mesh`` is a ``Mesh``, a primitive name, a mesh file path, a trimesh or
-/// a meshio mesh; ``rotate`` is in degrees about x, then y, then z; ``scale`` one number or
-/// three; ``normals`` one of ``"average"``, ``"area"``, ``"angle"``, ``"face"``, ``"file"``
-/// (None: ``"average"`` for primitives, ``"file"`` for other meshes, as in scene files).
-///
-/// Without ``material``, an object whose mesh file has materials (MTL, glTF:
-/// ``Mesh.materials``) draws each triangle with its file's material and its ``material`` is
-/// None, as a scene file's object without ``material`` does; a ``material`` overrides them all.
-#[pyclass(name = "Object", module = "litpipe")]
-pub struct PyObject3d {
-    pub mesh: Py<PyMesh>,
-    /// None: the mesh file's own materials.
-    pub material: Option<Py<PyMaterial>>,
-    pub transform: Transform,
-    pub normals: Option<NormalMode>,
-    /// The material of triangles whose file gives them none, when the object has no material
-    /// of its own: the default material (scene files), or the quick look's neutral one.
-    pub fallback: Material,
-    /// The mesh with its normals applied, for the mode it was computed for.
-    cache: Mutex<Option<(NormalMode, Arc<Mesh>)>>,
-    /// That mesh split by its file's materials (`file_materials`), for the mode.
-    pub(crate) parts: Mutex<Option<(NormalMode, Arc<Vec<crate::file_materials::Part>>)>>,
-}
-
-impl PyObject3d {
-    pub fn new_unchecked(
-        mesh: Py<PyMesh>,
-        material: Option<Py<PyMaterial>>,
-        transform: Transform,
-        normals: Option<NormalMode>,
-        cached: Option<Arc<Mesh>>,
-    ) -> Self {
-        let mode = normals.unwrap_or_else(|| mesh.get().default_normals());
-        PyObject3d {
-            mesh,
-            material,
-            transform,
-            normals,
-            fallback: Material::default(),
-            cache: Mutex::new(cached.map(|m| (mode, m))),
-            parts: Mutex::new(None),
-        }
-    }
-
-    /// The normals the object's mesh gets: its own choice or the mesh's default.
-    pub fn normal_mode(&self) -> NormalMode {
-        self.normals
-            .unwrap_or_else(|| self.mesh.get().default_normals())
-    }
-
-    /// The mesh with the object's normals, computed once per mode.
-    pub fn effective_mesh(&self) -> PyResult<Arc<Mesh>> {
-        let mesh = self.mesh.get();
-        let mode = self.normal_mode();
-        let mut guard = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((m, cached)) = guard.as_ref()
-            && *m == mode
-        {
-            return Ok(cached.clone());
-        }
-        let core = mesh.core()?;
-        // As a scene file's object: an STL file's welded vertices (it has no normals) are
-        // smoothed only within the quick look's crease angle, so a CAD part keeps its edges.
-        let stl = matches!(&mesh.source, Source::File(p)
-            if litpipe_io::mesh_file::Format::of_path(p) == Some(litpipe_io::mesh_file::Format::Stl));
-        let applied = Arc::new(if stl && self.normals.is_none() && !core.has_normals() {
-            normals::with_creases(
-                &core,
-                NormalMode::Average,
-                litpipe_io::QUICK_LOOK_CREASE_DEGREES,
-            )
-        } else {
-            normals::apply((*core).clone(), mode)
-        });
-        *guard = Some((mode, applied.clone()));
-        Ok(applied)
-    }
-}
-
-fn check_transform(t: &Transform) -> PyResult<()> {
-    let scene = Scene {
-        objects: vec![Object {
-            mesh: Arc::new(Mesh::default()),
-            material: Material::default(),
-            transform: *t,
-        }],
-        ..Scene::default()
-    };
-    validate::scene(&scene).map_err(|e| errors::scene_as(e, "objects[0]", "object"))
-}
-
-fn as_material(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyMaterial>> {
-    match obj {
-        None => Py::new(
-            py,
-            PyMaterial {
-                inner: Material::default(),
-                name: None,
-            },
-        ),
-        Some(v) if v.is_none() => as_material(py, None),
-        Some(v) => v
-            .cast::<PyMaterial>()
-            .map(|m| m.clone().unbind())
-            .map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "material must be a litpipe.Material, got {}",
-                    type_name(v)
-                ))
-            }),
-    }
-}
-
-fn parse_normals(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<NormalMode>> {
-    match obj {
-        Some(v) if !v.is_none() => Ok(Some(convert::parse_name(
-            "object.normals",
-            v,
-            convert::NORMALS,
-        )?)),
-        _ => Ok(None),
-    }
-}
-
-/// Builds an object from Python arguments.
-fn make_object(
-    mesh: &Bound<'_, PyAny>,
-    material: Option<&Bound<'_, PyAny>>,
-    translate: Option<&Bound<'_, PyAny>>,
-    rotate: Option<&Bound<'_, PyAny>>,
-    scale: Option<&Bound<'_, PyAny>>,
-    normals: Option<&Bound<'_, PyAny>>,
-) -> PyResult<PyObject3d> {
-    let py = mesh.py();
-    let mut transform = Transform::default();
-    if let Some(v) = translate.filter(|v| !v.is_none()) {
-        transform.translate = convert::vec3("object.translate", v)?;
-    }
-    if let Some(v) = rotate.filter(|v| !v.is_none()) {
-        transform.rotate = convert::vec3("object.rotate", v)?;
-    }
-    if let Some(v) = scale.filter(|v| !v.is_none()) {
-        transform.scale = convert::scale("object.scale", v)?;
-    }
-    check_transform(&transform)?;
-    let normals = parse_normals(normals)?;
-    let mesh = as_mesh(mesh)?;
-    // A mesh that came with a material (a trimesh's colour) lends it to an object given none;
-    // a mesh file's materials are the object's own when it is given none (None).
-    let material = match material.filter(|m| !m.is_none()) {
-        None => crate::file_materials::material_for_none(py, mesh.get())?,
-        material => Some(as_material(py, material)?),
-    };
-    Ok(PyObject3d::new_unchecked(
-        mesh, material, transform, normals, None,
-    ))
-}
-
-#[pymethods]
-impl PyObject3d {
-    #[new]
-    #[pyo3(signature = (mesh, material=None, *, translate=None, rotate=None, scale=None, normals=None))]
-    fn new(
-        mesh: &Bound<'_, PyAny>,
-        material: Option<&Bound<'_, PyAny>>,
-        translate: Option<&Bound<'_, PyAny>>,
-        rotate: Option<&Bound<'_, PyAny>>,
-        scale: Option<&Bound<'_, PyAny>>,
-        normals: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        make_object(mesh, material, translate, rotate, scale, normals)
-    }
-
-    /// The mesh (as given, before its normals are chosen).
-    #[getter]
-    fn get_mesh(&self, py: Python<'_>) -> Py<PyMesh> {
-        self.mesh.clone_ref(py)
-    }
-    #[setter]
-    fn set_mesh(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.mesh = as_mesh(v)?;
-        *self.cache.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
-        *self.parts.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
-        Ok(())
-    }
-    /// The material (shared: editing it changes every object that uses it), or None when
-    /// the object draws its mesh file's own materials (``mesh.materials``). Setting None
-    /// gives it the file's materials again (the default material for a mesh without any).
-    #[getter]
-    fn get_material(&self, py: Python<'_>) -> Option<Py<PyMaterial>> {
-        self.material.as_ref().map(|m| m.clone_ref(py))
-    }
-    #[setter]
-    fn set_material(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.material = if v.is_none() {
-            crate::file_materials::material_for_none(v.py(), self.mesh.get())?
-        } else {
-            Some(as_material(v.py(), Some(v))?)
-        };
-        Ok(())
-    }
-    /// Translation, applied last.
-    #[getter]
-    fn get_translate(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.translate)
-    }
-    #[setter]
-    fn set_translate(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.translate = convert::vec3("object.translate", v)?;
-        Ok(())
-    }
-    /// Rotation in degrees about x, then y, then z, applied after the scale.
-    #[getter]
-    fn get_rotate(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.rotate)
-    }
-    #[setter]
-    fn set_rotate(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.rotate = convert::vec3("object.rotate", v)?;
-        Ok(())
-    }
-    /// Per-axis scale, applied first (set one number or three).
-    #[getter]
-    fn get_scale(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.transform.scale)
-    }
-    #[setter]
-    fn set_scale(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.transform.scale = convert::scale("object.scale", v)?;
-        Ok(())
-    }
-    /// How vertex normals are chosen, or None for the default.
-    #[getter]
-    fn get_normals(&self) -> Option<&'static str> {
-        self.normals.map(|n| convert::name_of(n, convert::NORMALS))
-    }
-    #[setter]
-    fn set_normals(&mut self, v: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        self.normals = parse_normals(v)?;
-        Ok(())
-    }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let py = other.py();
-        Ok(match other.cast::<PyObject3d>() {
-            Ok(o) => self.to_core_objects(py)? == o.try_borrow()?.to_core_objects(py)?,
-            Err(_) => false,
-        })
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let mesh = self.mesh.bind(py).repr()?.to_string();
-        let t = &self.transform;
-        Ok(format!(
-            "Object({mesh}, translate={:?}, rotate={:?}, scale={:?}, normals={})",
-            t.translate.to_array(),
-            t.rotate.to_array(),
-            t.scale.to_array(),
-            self.get_normals()
-                .map_or("None".to_string(), |n| format!("\"{n}\""))
-        ))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Scene
 
 /// Everything needed to render an image: the ``[render]`` settings (as keyword arguments and
 /// attributes: ``width``, ``height``, ``shading``, ``background``, ``cull``, ``two_sided``,
@@ -1167,14 +40,14 @@ pub struct PyScene {
     pub objects: Py<PyList>,
 }
 
-const SETTINGS: &str = "width, height, shading, background, cull, two_sided, interpolation, specular, viewer, encoding, attenuate_specular, samples, alpha";
+pub(crate) const SETTINGS: &str = "width, height, shading, background, cull, two_sided, interpolation, specular, viewer, encoding, attenuate_specular, samples, alpha";
 
 /// Samples per pixel of a mesh's quick look (`Scene.load` of a mesh file, `Scene.from_mesh`),
 /// as the CLI's quick look (`QUICK_LOOK_SAMPLES` in crates/litpipe-cli/src/main.rs).
 pub const QUICK_LOOK_SAMPLES: u32 = 4;
 
 /// `render.samples`: 1, 2, 4, 8 or 16, with the scene file's message otherwise.
-fn sample_count(path: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
+pub(crate) fn sample_count(path: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
     let n = convert::integer(path, v, i64::MIN, i64::MAX).map_err(|e| {
         if e.is_instance_of::<PyTypeError>(v.py()) {
             e
@@ -1219,7 +92,7 @@ pub fn apply_setting(r: &mut RenderSettings, key: &str, v: &Bound<'_, PyAny>) ->
 
 /// The render settings a mesh's quick look starts from: the defaults, with
 /// `QUICK_LOOK_SAMPLES` per pixel.
-fn quick_look_settings() -> RenderSettings {
+pub(crate) fn quick_look_settings() -> RenderSettings {
     RenderSettings {
         samples: QUICK_LOOK_SAMPLES,
         ..RenderSettings::default()
@@ -1247,7 +120,7 @@ pub fn apply_settings(
     validate::scene(&scene).map_err(errors::scene)
 }
 
-fn typed_list<'py, T: pyo3::PyTypeCheck>(
+pub(crate) fn typed_list<'py, T: pyo3::PyTypeCheck>(
     py: Python<'py>,
     items: Option<&Bound<'py, PyAny>>,
     what: &str,
@@ -1278,7 +151,7 @@ fn typed_list<'py, T: pyo3::PyTypeCheck>(
 /// Renderers by thread count, kept so that their pools and scratch memory are reused.
 static RENDERERS: Mutex<Vec<(usize, Arc<Renderer>)>> = Mutex::new(Vec::new());
 
-fn renderer(threads: usize) -> PyResult<Arc<Renderer>> {
+pub(crate) fn renderer(threads: usize) -> PyResult<Arc<Renderer>> {
     let mut cache = RENDERERS.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, r)) = cache.iter().find(|(t, _)| *t == threads) {
         return Ok(r.clone());
@@ -1290,14 +163,14 @@ fn renderer(threads: usize) -> PyResult<Arc<Renderer>> {
 
 /// What a scene file says about each object that the core scene no longer knows: the mesh's
 /// name and primitive parameters, the normals key and the material's name.
-struct ObjectInfo {
+pub(crate) struct ObjectInfo {
     mesh: String,
     params: Vec<(String, Param)>,
     normals: Option<NormalMode>,
     material: Option<String>,
 }
 
-const OBJECT_KEYS: [&str; 6] = [
+pub(crate) const OBJECT_KEYS: [&str; 6] = [
     "mesh",
     "material",
     "translate",
@@ -1306,7 +179,7 @@ const OBJECT_KEYS: [&str; 6] = [
     "normals",
 ];
 
-fn object_infos(source: &str) -> Vec<ObjectInfo> {
+pub(crate) fn object_infos(source: &str) -> Vec<ObjectInfo> {
     let Ok(table) = source.parse::<toml::Table>() else {
         return Vec::new();
     };
@@ -1507,7 +380,7 @@ impl PyScene {
 
 /// The mesh an object of a scene file names: a primitive (generated again only if its data is
 /// asked for) or a file (read again only if its data is asked for).
-fn mesh_from_info(info: &ObjectInfo, base: &Path, object: &Object) -> PyMesh {
+pub(crate) fn mesh_from_info(info: &ObjectInfo, base: &Path, object: &Object) -> PyMesh {
     let name = &info.mesh;
     let is_file = name.contains('.') || name.contains('/') || name.contains('\\');
     if is_file {
@@ -1824,125 +697,6 @@ impl PyScene {
         self.copy(py)
     }
 
-    /// Image width in pixels, 1..=16384.
-    #[getter]
-    fn get_width(&self) -> u32 {
-        self.render.width
-    }
-    #[setter]
-    fn set_width(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "width", v)
-    }
-    /// Image height in pixels, 1..=16384.
-    #[getter]
-    fn get_height(&self) -> u32 {
-        self.render.height
-    }
-    #[setter]
-    fn set_height(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "height", v)
-    }
-    /// ``"flat"``, ``"gouraud"`` or ``"phong"``.
-    #[getter]
-    fn get_shading(&self) -> &'static str {
-        convert::name_of(self.render.shading, convert::SHADING)
-    }
-    #[setter]
-    fn set_shading(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "shading", v)
-    }
-    /// Linear RGB of pixels no triangle covers.
-    #[getter]
-    fn get_background(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.render.background)
-    }
-    #[setter]
-    fn set_background(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "background", v)
-    }
-    /// ``"back"``, ``"front"`` or ``"none"``.
-    #[getter]
-    fn get_cull(&self) -> &'static str {
-        convert::name_of(self.render.cull, convert::CULL)
-    }
-    #[setter]
-    fn set_cull(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "cull", v)
-    }
-    /// Whether back-facing fragments are lit with -N.
-    #[getter]
-    fn get_two_sided(&self) -> bool {
-        self.render.two_sided
-    }
-    #[setter]
-    fn set_two_sided(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "two_sided", v)
-    }
-    /// ``"perspective"`` (correct) or ``"screen"`` (the lecture's artifact).
-    #[getter]
-    fn get_interpolation(&self) -> &'static str {
-        convert::name_of(self.render.interpolation, convert::INTERPOLATION)
-    }
-    #[setter]
-    fn set_interpolation(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "interpolation", v)
-    }
-    /// ``"phong"`` ((R.V)^n) or ``"blinn"`` ((N.H)^n).
-    #[getter]
-    fn get_specular(&self) -> &'static str {
-        convert::name_of(self.render.specular, convert::SPECULAR)
-    }
-    #[setter]
-    fn set_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "specular", v)
-    }
-    /// ``"local"`` or ``"infinite"``.
-    #[getter]
-    fn get_viewer(&self) -> &'static str {
-        convert::name_of(self.render.viewer, convert::VIEWER)
-    }
-    #[setter]
-    fn set_viewer(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "viewer", v)
-    }
-    /// ``"linear"`` or ``"srgb"``.
-    #[getter]
-    fn get_encoding(&self) -> &'static str {
-        convert::name_of(self.render.encoding, convert::ENCODING)
-    }
-    #[setter]
-    fn set_encoding(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "encoding", v)
-    }
-    /// Whether f_att scales the specular term too (True) or only the diffuse (the lecture).
-    #[getter]
-    fn get_attenuate_specular(&self) -> bool {
-        self.render.attenuate_specular
-    }
-    #[setter]
-    fn set_attenuate_specular(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "attenuate_specular", v)
-    }
-    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; the pixel is the mean of its
-    /// samples in linear light).
-    #[getter]
-    fn get_samples(&self) -> u32 {
-        self.render.samples
-    }
-    #[setter]
-    fn set_samples(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "samples", v)
-    }
-    /// Whether the image has an alpha channel: the fraction of the pixel's samples that a
-    /// triangle covers (straight alpha: the colour is not premultiplied).
-    #[getter]
-    fn get_alpha(&self) -> bool {
-        self.render.alpha
-    }
-    #[setter]
-    fn set_alpha(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        apply_setting(&mut self.render, "alpha", v)
-    }
     /// The camera (shared: editing it changes the scene).
     #[getter]
     fn get_camera(&self, py: Python<'_>) -> Py<PyCamera> {
@@ -1960,16 +714,6 @@ impl PyScene {
             })?
             .clone()
             .unbind();
-        Ok(())
-    }
-    /// Ia, the one ambient light (linear RGB): the ``[ambient]`` table's ``intensity``.
-    #[getter]
-    fn get_ambient(&self) -> (f64, f64, f64) {
-        convert::tuple3(self.ambient)
-    }
-    #[setter]
-    fn set_ambient(&mut self, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.ambient = convert::vec3("ambient.intensity", v)?;
         Ok(())
     }
     /// The lights, a Python list of ``Light`` (append to it freely).
@@ -2034,3 +778,39 @@ pub fn render_core(
         Err(payload) => Err(errors::panic(payload)),
     }
 }
+
+py_fields! { PyScene {
+    /// Ia, the one ambient light (linear RGB): the ``[ambient]`` table's ``intensity``.
+    get_ambient, set_ambient: Vector(ambient) "ambient.intensity";
+} }
+
+py_fields! { PyScene, settings in render {
+    /// Image width in pixels, 1..=16384.
+    get_width, set_width: Count(render.width) "width";
+    /// Image height in pixels, 1..=16384.
+    get_height, set_height: Count(render.height) "height";
+    /// ``"flat"``, ``"gouraud"`` or ``"phong"``.
+    get_shading, set_shading: Name(render.shading) "shading";
+    /// Linear RGB of pixels no triangle covers.
+    get_background, set_background: Vector(render.background) "background";
+    /// ``"back"``, ``"front"`` or ``"none"``.
+    get_cull, set_cull: Name(render.cull) "cull";
+    /// Whether back-facing fragments are lit with -N.
+    get_two_sided, set_two_sided: Flag(render.two_sided) "two_sided";
+    /// ``"perspective"`` (correct) or ``"screen"`` (the lecture's artifact).
+    get_interpolation, set_interpolation: Name(render.interpolation) "interpolation";
+    /// ``"phong"`` ((R.V)^n) or ``"blinn"`` ((N.H)^n).
+    get_specular, set_specular: Name(render.specular) "specular";
+    /// ``"local"`` or ``"infinite"``.
+    get_viewer, set_viewer: Name(render.viewer) "viewer";
+    /// ``"linear"`` or ``"srgb"``.
+    get_encoding, set_encoding: Name(render.encoding) "encoding";
+    /// Whether f_att scales the specular term too (True) or only the diffuse (the lecture).
+    get_attenuate_specular, set_attenuate_specular: Flag(render.attenuate_specular) "attenuate_specular";
+    /// Samples per pixel: 1, 2, 4, 8 or 16 (anti-aliasing; the pixel is the mean of its
+    /// samples in linear light).
+    get_samples, set_samples: Count(render.samples) "samples";
+    /// Whether the image has an alpha channel: the fraction of the pixel's samples that a
+    /// triangle covers (straight alpha: the colour is not premultiplied).
+    get_alpha, set_alpha: Flag(render.alpha) "alpha";
+} }
