@@ -9,9 +9,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 mod aov;
+mod batch;
 mod gallery;
 mod mesh_cmd;
 mod serve;
+mod turntable;
 
 #[derive(Parser)]
 #[command(
@@ -76,6 +78,11 @@ enum Command {
     },
     /// Serve the browser page (and with --api a render service) on 127.0.0.1; prints the URL.
     Serve(serve::ServeArgs),
+    /// Render many meshes from many views (a dataset): PNGs, depth and normals as EXR,
+    /// transforms.json per input and OUT/results.jsonl; reruns skip complete inputs.
+    Batch(batch::BatchArgs),
+    /// Render one mesh turning about +y as an animated GIF or PNG.
+    Turntable(turntable::TurntableArgs),
     /// Check or repair a mesh's topology (T-junctions, duplicates, winding).
     Mesh {
         #[command(subcommand)]
@@ -547,6 +554,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Serve(args) => serve::run(args),
+        Command::Batch(args) => batch::run(args),
+        Command::Turntable(args) => turntable::run(args),
         Command::Mesh { command } => {
             let json = match command {
                 MeshCommand::Info { file } => mesh_cmd::info(&file),

@@ -13,6 +13,7 @@
 #[macro_use]
 mod fields;
 
+mod batch;
 mod camera;
 mod convert;
 mod errors;
@@ -43,5 +44,8 @@ fn _litpipe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyScene>()?;
     m.add_function(wrap_pyfunction!(output::encode_png, m)?)?;
     m.add_function(wrap_pyfunction!(output::write_png, m)?)?;
+    m.add_class::<batch::BatchRenderer>()?;
+    m.add_function(wrap_pyfunction!(batch::_batch_expand, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::_batch_write_results, m)?)?;
     Ok(())
 }
