@@ -89,30 +89,12 @@ pub(crate) fn resolve_tile(
         let at = at as usize;
         let x = rect[0] + (at % TILE as usize) as i32;
         let y = rect[1] + (at / TILE as usize) as i32;
-        // The triangles of the pixel's samples in the order of their first sample: id, the
-        // samples it covers as bits.
-        let mut tris = [(NO_TRIANGLE, 0u16); 16];
-        let (mut n, mut uncovered) = (0, 0);
-        let (mut nearest_depth, mut nearest) = (f32::INFINITY, 0);
-        for (s, plane) in planes.iter().enumerate() {
-            let id = plane.id[at];
-            if id == NO_TRIANGLE {
-                uncovered += 1;
-                continue;
-            }
-            let k = match tris[..n].iter().position(|t| t.0 == id) {
-                Some(k) => k,
-                None => {
-                    tris[n].0 = id;
-                    n += 1;
-                    n - 1
-                }
-            };
-            tris[k].1 |= 1 << s;
-            if plane.depth[at] < nearest_depth {
-                (nearest_depth, nearest) = (plane.depth[at], k);
-            }
-        }
+        let PixelTriangles {
+            tris,
+            n,
+            uncovered,
+            nearest,
+        } = pixel_triangles(planes, at);
         let mut px = PixelOut {
             bytes: [0; 3],
             linear: Vec3::ZERO,
@@ -151,7 +133,7 @@ pub(crate) fn resolve_tile(
                 (px.position, px.normal) = geometry_at(inputs, chunk, tri, x, y, moved);
             }
         }
-        let covered = pattern.len() - uncovered;
+        let covered = pattern.len() - uncovered as usize;
         let bg = uncovered as f32;
         let color = if settings.alpha && n == 1 {
             // One triangle's samples: its colour, exactly.
@@ -170,6 +152,53 @@ pub(crate) fn resolve_tile(
             target.write(x as usize, y as usize, &px);
             target.write_alpha(x as usize, y as usize, output::byte(covered as f32 * inv));
         }
+    }
+}
+
+/// The triangles of a mixed pixel's samples ([`pixel_triangles`]).
+pub(super) struct PixelTriangles {
+    /// In the order of their first sample: the id, and the samples it covers as bits.
+    pub(super) tris: [(u32, u16); 16],
+    /// How many `tris` holds.
+    pub(super) n: usize,
+    /// The samples no triangle covers.
+    pub(super) uncovered: u8,
+    /// The entry of `tris` that holds the nearest sample (the least depth; the first of equal
+    /// ones).
+    pub(super) nearest: usize,
+}
+
+/// The triangles that cover the samples of pixel `at` (its place in the tile) in the sample
+/// `planes`.
+#[inline(always)]
+pub(super) fn pixel_triangles(planes: &[TileBuffers], at: usize) -> PixelTriangles {
+    let mut tris = [(NO_TRIANGLE, 0u16); 16];
+    let (mut n, mut uncovered) = (0, 0);
+    let (mut nearest_depth, mut nearest) = (f32::INFINITY, 0);
+    for (s, plane) in planes.iter().enumerate() {
+        let id = plane.id[at];
+        if id == NO_TRIANGLE {
+            uncovered += 1;
+            continue;
+        }
+        let k = match tris[..n].iter().position(|t| t.0 == id) {
+            Some(k) => k,
+            None => {
+                tris[n].0 = id;
+                n += 1;
+                n - 1
+            }
+        };
+        tris[k].1 |= 1 << s;
+        if plane.depth[at] < nearest_depth {
+            (nearest_depth, nearest) = (plane.depth[at], k);
+        }
+    }
+    PixelTriangles {
+        tris,
+        n,
+        uncovered,
+        nearest,
     }
 }
 

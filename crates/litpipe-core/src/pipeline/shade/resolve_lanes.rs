@@ -16,7 +16,7 @@
 use super::gbuffer::{GBuffer, MixedPixel, STAGE};
 use super::phong::{TriGeometry, color_planes, flush_stage, light_entries};
 use super::planes::Planes;
-use super::resolve::{pixels, shading_point, unit3};
+use super::resolve::{PixelTriangles, pixel_triangles, pixels, shading_point, unit3};
 use super::{ShadeInputs, material_of};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::Avx2x16;
@@ -118,26 +118,9 @@ fn mixed<W: Wide<N>, const N: usize, const COLORED: bool>(
         let at = at as usize;
         let x = rect[0] + (at % TILE as usize) as i32;
         let y = rect[1] + (at / TILE as usize) as i32;
-        // The triangles of the pixel's samples in the order of their first sample, with the
-        // samples each covers as bits (as `resolve_tile` lists them).
-        let mut tris = [(NO_TRIANGLE, 0u16); 16];
-        let (mut n, mut uncovered) = (0, 0);
-        for (s, plane) in planes.iter().enumerate() {
-            let id = plane.id[at];
-            if id == NO_TRIANGLE {
-                uncovered += 1;
-                continue;
-            }
-            let k = match tris[..n].iter().position(|t| t.0 == id) {
-                Some(k) => k,
-                None => {
-                    tris[n].0 = id;
-                    n += 1;
-                    n - 1
-                }
-            };
-            tris[k].1 |= 1 << s;
-        }
+        let PixelTriangles {
+            tris, n, uncovered, ..
+        } = pixel_triangles(planes, at);
         gb.mixed.push(MixedPixel {
             at: at as u16,
             first: (count + gb.stage.len) as u16,
